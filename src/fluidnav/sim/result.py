@@ -1,0 +1,119 @@
+"""The record of one episode: arrays sampled every simulation step."""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from ..geometry import FloatArray
+from .config import Scenario
+
+__all__ = ["EpisodeResult", "MODES", "TRAJECTORY_COLUMNS", "GUIDANCE_COLUMNS"]
+
+MODES = ("track", "evade", "recover")
+Status = Literal["reached", "collided", "timeout"]
+
+TRAJECTORY_COLUMNS = (
+    "t_s", "x_m", "y_m", "z_m", "psi_deg", "theta_deg", "r_dps", "q_dps", "speed_mps", "mode",
+    "clearance_m",
+)
+GUIDANCE_COLUMNS = ("t_s", "target_x_m", "target_y_m", "target_z_m", "threat")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class EpisodeResult:
+    """One episode, sample ``j`` at time ``t[j]`` (``n`` samples, the start included).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        What was run.
+    status : {"reached", "collided", "timeout"}
+    t : (n,) s
+    position : (n, D) m, NED
+    psi, theta : (n,) rad, heading and pitch
+    r, q : (n,) rad/s, yaw and pitch rates
+    speed : (n,) m/s
+    mode : (n,) str, ``track`` | ``evade`` | ``recover``
+    clearance : (n,) m, true distance to the nearest existing obstacle minus the vehicle radius
+        (``inf`` while none exists)
+    nearest : (n,) int, index in ``scenario.obstacles`` of the nearest obstacle (-1 for none)
+    target : (n, D) m, the point the guidance steered to (the guidance point while evading)
+    threat : (n,) int, index of the obstacle being evaded (-1 when not evading)
+    planning_s : (n,) s, wall time of the planning cycle that produced the sample's command
+        (NaN where no cycle ran)
+    infeasible_cycles : int, planning cycles where the rolling optimiser found no feasible
+        candidate
+    """
+
+    scenario: Scenario
+    status: Status
+    t: FloatArray
+    position: FloatArray
+    psi: FloatArray
+    theta: FloatArray
+    r: FloatArray
+    q: FloatArray
+    speed: FloatArray
+    mode: np.ndarray
+    clearance: FloatArray
+    nearest: np.ndarray
+    target: FloatArray
+    threat: np.ndarray
+    planning_s: FloatArray
+    infeasible_cycles: int = 0
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def dims(self) -> int:
+        """2 or 3."""
+        return int(self.position.shape[1])
+
+    def trajectory_csv(self) -> str:
+        """The trajectory as CSV text (``TRAJECTORY_COLUMNS``), deterministic to the bit."""
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(TRAJECTORY_COLUMNS)
+        z = self.position[:, 2] if self.dims == 3 else np.zeros(len(self))
+        deg = np.degrees
+        cols = (
+            self.t, self.position[:, 0], self.position[:, 1], z, deg(self.psi), deg(self.theta),
+            deg(self.r), deg(self.q), self.speed,
+        )
+        for j in range(len(self)):
+            row = [repr(float(c[j])) for c in cols]
+            row.append(str(self.mode[j]))
+            row.append(repr(float(self.clearance[j])))
+            w.writerow(row)
+        return buf.getvalue()
+
+    def guidance_csv(self) -> str:
+        """Guidance targets while evading (``GUIDANCE_COLUMNS``), one row per evading sample."""
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(GUIDANCE_COLUMNS)
+        ids = [o.id or f"obstacle{k}" for k, o in enumerate(self.scenario.obstacles)]
+        for j in np.flatnonzero(self.threat >= 0):
+            tgt = list(self.target[j]) + ([0.0] if self.dims == 2 else [])
+            w.writerow([repr(float(self.t[j]))] + [repr(float(x)) for x in tgt]
+                       + [ids[int(self.threat[j])]])
+        return buf.getvalue()
+
+    def write(self, directory: Path) -> None:
+        """Write ``trajectory.csv`` and ``guidance.csv`` into ``directory``."""
+        directory = Path(directory)
+        (directory / "trajectory.csv").write_text(self.trajectory_csv())
+        (directory / "guidance.csv").write_text(self.guidance_csv())
+
+    def plot(self, **kwargs: Any) -> Any:
+        """Draw the run (see :func:`fluidnav.viz.plots.plot_episode`); needs matplotlib."""
+        from ..viz.plots import plot_episode
+
+        return plot_episode(self, **kwargs)
