@@ -670,7 +670,7 @@ def integrate_point_model(
     reached = bool(np.linalg.norm(pos[-1] - g) < tol)
     return PointPath(
         positions=pos,
-        times=t0 + dt * np.arange(steps + 1),
+        times=np.asarray(t0 + dt * np.arange(steps + 1), dtype=np.float64),
         reached=reached,
         steps=int(steps),
         length=float(length),

@@ -122,7 +122,10 @@ class Obstacle:
         vel = _vec(f"{where}.velocity", self.velocity or (0.0,) * dim, dim)
         traj: tuple[Vec, ...] | None = None
         if self.trajectory is not None:
-            rows = [_vec(f"{where}.trajectory[{i}]", r, dim + 1) for i, r in enumerate(self.trajectory)]
+            rows = [
+                _vec(f"{where}.trajectory[{i}]", r, dim + 1)
+                for i, r in enumerate(self.trajectory)
+            ]
             if len(rows) < 2:
                 raise ObstacleError(f"{where}.trajectory: needs at least 2 points, got {len(rows)}")
             times = [r[0] for r in rows]

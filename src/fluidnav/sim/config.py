@@ -10,8 +10,11 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+from ..cone import ConeConfig
 from ..errors import ScenarioError
 from ..obstacles import Obstacle
+from ..rolling import RollingConfig
+from ..tracking import TrackerConfig
 
 __all__ = [
     "VehicleConfig",
@@ -68,30 +71,6 @@ class SensorConfig:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class RollingConfig:
-    """Rolling optimisation of ``(rho0, sigma0, theta)`` (SPEC 5)."""
-
-    enabled: bool = False
-    horizon_steps: int = 10
-    rho0_bounds: tuple[float, float] = (0.1, 3.0)
-    sigma0_bounds: tuple[float, float] = (0.05, 3.0)
-    theta_bounds: tuple[float, float] = (-math.pi, math.pi)
-    grid: tuple[int, int, int] = (3, 3, 6)
-    smoothness_weight: float = 1.0
-    refine_iterations: int = 2
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class ConeConfig:
-    """Collision-cone layer (SPEC 6)."""
-
-    enabled: bool = True
-    kappa: float = 1.0 / 3.0
-    margin_m: float = 1.0
-    lookahead_s: float = 5.0
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
 class PlannerConfig:
     """The planner: ``ifds`` (flow only) or ``hybrid`` (flow + collision cone)."""
 
@@ -106,22 +85,6 @@ class PlannerConfig:
     tail_effect: bool = False
     rolling: RollingConfig = field(default_factory=RollingConfig)
     cone: ConeConfig = field(default_factory=ConeConfig)
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class TrackerConfig:
-    """Guidance and tracking (SPEC 8)."""
-
-    name: Literal["rate", "mpc"] = "rate"
-    lookahead_m: float = 5.0  # LOS Delta_h and Delta_v
-    k_psi: float = 0.5
-    k_theta: float = 0.5
-    horizon_steps: int = 10
-    w_psi: float = 1.0
-    w_theta: float = 1.0
-    w_r: float = 0.1
-    w_q: float = 0.1
-    max_rate_change: float = math.radians(5.0)  # per step, rad/s
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -1,0 +1,1 @@
+"""Line-of-sight guidance (SPEC 8)."""
