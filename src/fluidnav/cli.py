@@ -1,0 +1,496 @@
+"""The ``fluidnav`` command line: a thin shell that parses, calls the library and maps errors.
+
+Every error a user can cause (a bad scenario file, a directory that would be overwritten, a
+missing optional package) is one line ``error: ...`` on stderr and exit code 2, never a
+traceback. An unexpected exception (a bug) is one line too, with exit code 1; set
+``FLUIDNAV_DEBUG=1`` to see its traceback. Heavy modules (pydantic models, the simulator,
+matplotlib) are imported inside the commands, so ``fluidnav --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import importlib
+import math
+import os
+import re
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+import typer
+
+from .errors import FluidnavError
+
+__all__ = ["app", "main"]
+
+EXIT_BAD_INPUT = 2
+EXIT_BUG = 1
+DEBUG_ENV = "FLUIDNAV_DEBUG"
+
+app = typer.Typer(
+    name="fluidnav",
+    help="Dynamic obstacle avoidance for AUVs: run scenarios, check files, draw the results.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+class CliError(FluidnavError):
+    """A problem the command line reports in one line (exit 2)."""
+
+
+# -- errors --------------------------------------------------------------------------------------
+
+
+def _debug() -> bool:
+    return os.environ.get(DEBUG_ENV, "") not in ("", "0")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _err(message: str) -> None:
+    sys.stderr.write(f"error: {_one_line(message)}\n")
+    sys.stderr.flush()
+
+
+def _warn(message: str) -> None:
+    sys.stderr.write(f"warning: {_one_line(message)}\n")
+    sys.stderr.flush()
+
+
+def _is_user_error(exc: BaseException) -> bool:
+    """Errors caused by what the user gave: messages to show, not bugs."""
+    if isinstance(exc, FluidnavError | OSError | UnicodeError):
+        return True
+    module = type(exc).__module__ or ""
+    return module.startswith(("pydantic", "yaml"))
+
+
+def _message(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and not isinstance(exc, FluidnavError):
+        where = f"{exc.filename}: " if exc.filename else ""
+        return f"{where}{exc.strerror or exc}"
+    if type(exc).__module__.startswith("pydantic") and hasattr(exc, "errors"):
+        from .scenarios.load import format_validation_error
+
+        return format_validation_error(exc)  # type: ignore[arg-type]
+    return str(exc) or type(exc).__name__
+
+
+def _guard(func: F) -> F:
+    """Run a command: user errors -> one line and exit 2; bugs -> one line and exit 1."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except (typer.Exit, typer.Abort):
+            raise
+        except KeyboardInterrupt:
+            _err("interrupted")
+            raise typer.Exit(130) from None
+        except Exception as exc:
+            if _debug():
+                raise
+            if _is_user_error(exc):
+                _err(_message(exc))
+                raise typer.Exit(EXIT_BAD_INPUT) from None
+            if exc.__class__.__module__.startswith("typer"):
+                raise
+            _err(f"internal error: {type(exc).__name__}: {exc} (this is a bug; set "
+                 f"{DEBUG_ENV}=1 for the traceback)")
+            raise typer.Exit(EXIT_BUG) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+# -- helpers -------------------------------------------------------------------------------------
+
+
+def _viz(module: str) -> Any:
+    """``fluidnav.viz.<module>``, or a one-line error when it (or matplotlib) is missing."""
+    try:
+        return importlib.import_module(f"fluidnav.viz.{module}")
+    except ModuleNotFoundError as exc:
+        missing = exc.name or module
+        if missing.startswith("fluidnav"):
+            raise CliError(f"pictures: {missing} is not available in this version") from None
+        raise CliError(
+            f"pictures need the package {missing!r}: pip install 'fluidnav[viz]'"
+        ) from None
+
+
+def _runner() -> Callable[..., Any]:
+    try:
+        from .sim.episode import run_episode
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").startswith("fluidnav"):
+            raise CliError(f"the episode runner is not available ({exc.name} is missing)") from None
+        raise
+    return run_episode
+
+
+@contextmanager
+def _progress(label: str) -> Iterator[Callable[[float], None] | None]:
+    """A rich progress bar on stderr while a run goes (none when stderr is not a terminal)."""
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    if not console.is_terminal:
+        yield None
+        return
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(),
+        TextColumn("{task.percentage:>3.0f}% of t_max"), TimeElapsedColumn(),
+        console=console, transient=True,
+    ) as bar:
+        task = bar.add_task(label, total=1.0)
+
+        def update(fraction: float) -> None:
+            bar.update(task, completed=min(max(float(fraction), 0.0), 1.0))
+
+        yield update
+
+
+def _fmt(value: Any, spec: str, unit: str) -> str:
+    if isinstance(value, int | float) and math.isfinite(value):
+        return f"{value:{spec}} {unit}"
+    return "n/a"
+
+
+def _summary(name: str, metrics: dict[str, Any], out_dir: Path) -> str:
+    return (
+        f"{name}: {metrics.get('status')} at t = {_fmt(metrics.get('time_s'), '.1f', 's')}, "
+        f"path {_fmt(metrics.get('path_length_m'), '.1f', 'm')}, "
+        f"min clearance {_fmt(metrics.get('min_clearance_m'), '.2f', 'm')} -> {out_dir}"
+    )
+
+
+def _picture(what: str, draw: Callable[[], Any]) -> list[Path]:
+    """Draw one picture after a run; a failure is a warning (the run itself is written)."""
+    try:
+        out = draw()
+    except Exception as exc:
+        if _debug():
+            raise
+        _warn(f"{what} not drawn: {_message(exc)}")
+        return []
+    if isinstance(out, list | tuple):
+        return [Path(p) for p in out]
+    return [Path(out)]
+
+
+def _run(
+    source: str,
+    out: Path | None,
+    seed: int | None,
+    *,
+    force: bool,
+    replace_own: bool,
+    plot: bool,
+    animate: bool,
+) -> tuple[Any, Path, list[Path]]:
+    """Load, check the output directory, simulate, write; returns (loaded, dir, files)."""
+    from .scenarios.load import as_run_dict, load_scenario
+    from .scenarios.outputs import check_out_dir, record_outputs, write_run
+
+    loaded = load_scenario(source)
+    out_dir = out if out is not None else Path("out") / loaded.name
+    check_out_dir(out_dir, force=force, replace_own=replace_own)
+    used_seed = loaded.scenario.seed if seed is None else seed
+    scenario = dataclasses.replace(loaded.scenario, seed=used_seed)
+    run_episode = _runner()
+    with _progress(loaded.name) as progress:
+        result = run_episode(scenario, seed=used_seed, progress=progress)
+    from .metrics import episode_metrics
+
+    metrics = episode_metrics(result)
+    files = write_run(
+        result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
+        replace_own=replace_own, metrics=metrics,
+    )
+    pictures: list[Path] = []
+    if plot:
+        pictures += _picture("trajectory.png", lambda: _viz("plots").save_trajectory_png(
+            result, out_dir / "trajectory.png"))
+    if animate:
+        pictures += _picture("the animation", lambda: _viz("animate").animate_run(
+            result, out_dir))
+    record_outputs(out_dir, pictures)
+    typer.echo(_summary(loaded.name, metrics, out_dir))
+    return loaded, out_dir, files + pictures
+
+
+def _run_dir(directory: Path) -> Path:
+    if not directory.is_dir():
+        raise CliError(f"{directory}: no such directory")
+    for name in ("trajectory.csv", "scenario.yaml"):
+        if not (directory / name).is_file():
+            raise CliError(f"{directory}: not a run directory (no {name}); write one with "
+                           "`fluidnav run`")
+    return directory
+
+
+_PLANE = re.compile(r"^\s*([xyz])\s*=\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*$")
+
+
+def _plane(text: str) -> str:
+    m = _PLANE.match(text)
+    if not m or not math.isfinite(float(m.group(2))):
+        raise CliError(f"--plane: must look like z=10, x=5 or y=0, got {text!r}")
+    return f"{m.group(1)}={m.group(2)}"
+
+
+def _version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"fluidnav {__version__}")
+        raise typer.Exit()
+
+
+# -- commands ------------------------------------------------------------------------------------
+
+
+ScenarioArg = Annotated[
+    str,
+    typer.Argument(
+        help="A scenario file (YAML or JSON) or the name of a built-in (`fluidnav scenarios`).",
+        show_default=False,
+    ),
+]
+RunDirArg = Annotated[
+    Path, typer.Argument(help="A run directory written by `fluidnav run`.", show_default=False)
+]
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """Dynamic obstacle avoidance for AUVs: run scenarios, check files, draw the results."""
+
+
+@app.command()
+@_guard
+def run(
+    scenario: ScenarioArg,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Output directory [default: out/<name>].",
+                     show_default=False),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option(help="Seed of the run (overrides the scenario's).", min=0, max=2**63 - 1,
+                     show_default=False),
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Write into a non-empty directory.")] = (
+        False
+    ),
+    animate: Annotated[
+        bool, typer.Option("--animate", help="Also write animation.gif (and .mp4 with [viz]).")
+    ] = False,
+    no_plot: Annotated[bool, typer.Option("--no-plot", help="Do not draw trajectory.png.")] = (
+        False
+    ),
+) -> None:
+    """Run a scenario and write its results.
+
+    Writes trajectory.csv, guidance.csv, metrics.json, scenario.yaml (as run, every default
+    filled in) and trajectory.png into the output directory, and prints a summary line. Exit 0
+    when the episode ran, whatever its status; 2 on bad input.
+    """
+    _run(scenario, out, seed, force=force, replace_own=False, plot=not no_plot, animate=animate)
+
+
+@app.command()
+@_guard
+def validate(
+    files: Annotated[
+        list[str],
+        typer.Argument(help="Scenario files (YAML or JSON) or built-in names.",
+                       show_default=False),
+    ],
+) -> None:
+    """Check scenario files.
+
+    Prints 'ok: <name> (<n> obstacles)' for each good file and one 'error:' line for each bad
+    one (exit 2).
+    """
+    from .scenarios.load import load_scenario
+
+    failed = False
+    for source in files:
+        try:
+            loaded = load_scenario(source)
+        except FluidnavError as exc:
+            _err(str(exc))
+            failed = True
+            continue
+        n = len(loaded.scenario.obstacles)
+        typer.echo(f"ok: {loaded.name} ({n} obstacle{'' if n == 1 else 's'})")
+    if failed:
+        raise typer.Exit(EXIT_BAD_INPUT)
+
+
+@app.command()
+@_guard
+def schema() -> None:
+    """Print the JSON Schema of scenario files."""
+    import json
+
+    from .scenarios.schema import json_schema
+
+    typer.echo(json.dumps(json_schema(), indent=2))
+
+
+@app.command()
+@_guard
+def scenarios() -> None:
+    """List the built-in scenarios, one line each."""
+    from .scenarios.load import builtin_descriptions
+
+    rows = builtin_descriptions()
+    width = max((len(n) for n, _ in rows), default=0)
+    for name, description in rows:
+        typer.echo(f"{name:<{width}}  {description}")
+
+
+@app.command()
+@_guard
+def demo(
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("out/demo"),
+    animate: Annotated[bool, typer.Option("--animate", help="Also write the animation.")] = False,
+) -> None:
+    """Run the demo scenario with every picture.
+
+    Runs the default built-in into out/demo (replacing an earlier demo there, never a directory
+    fluidnav did not write) and draws trajectory.png and a flow-field slice field.png.
+    """
+    from .scenarios.load import DEFAULT_SCENARIO
+    from .scenarios.outputs import record_outputs
+
+    loaded, out_dir, files = _run(
+        DEFAULT_SCENARIO, out, None, force=False, replace_own=True, plot=True, animate=animate
+    )
+    sc = loaded.scenario
+    plane = f"z={sc.start[2]:g}" if sc.dims == 3 else "z=0"
+    field = _picture("field.png", lambda: _viz("field").save_field_png(
+        sc, plane, time_s=0.0, path=out_dir / "field.png"))
+    record_outputs(out_dir, field)
+    names = ", ".join(p.name for p in files + field)
+    typer.echo(f"wrote {out_dir}/: {names}")
+
+
+@app.command()
+@_guard
+def plot(directory: RunDirArg) -> None:
+    """Redraw trajectory.png of a finished run from its files."""
+    from .scenarios.outputs import record_outputs
+
+    d = _run_dir(directory)
+    result = _viz("io").load_run(d)
+    path = Path(_viz("plots").save_trajectory_png(result, d / "trajectory.png"))
+    record_outputs(d, [path])
+    typer.echo(f"wrote {path}")
+
+
+@app.command()
+@_guard
+def animate(
+    directory: RunDirArg,
+    mp4: Annotated[
+        bool | None,
+        typer.Option("--mp4/--no-mp4", help="Also write animation.mp4 [default: when "
+                     "imageio-ffmpeg is installed].", show_default=False),
+    ] = None,
+) -> None:
+    """Write animation.gif (and animation.mp4) of a finished run."""
+    from .scenarios.outputs import record_outputs
+
+    d = _run_dir(directory)
+    result = _viz("io").load_run(d)
+    paths = [Path(p) for p in _viz("animate").animate_run(result, d, mp4=mp4)]
+    record_outputs(d, paths)
+    for p in paths:
+        typer.echo(f"wrote {p}")
+
+
+@app.command()
+@_guard
+def field(
+    scenario: ScenarioArg,
+    plane: Annotated[
+        str, typer.Option(help="The slice: z=<depth>, x=<north> or y=<east>, m (2-D: ignored).")
+    ] = "z=10",
+    time_s: Annotated[float, typer.Option("--time-s", help="Time of the slice, s.")] = 0.0,
+    out: Annotated[Path, typer.Option("--out", "-o", help="The PNG to write.")] = Path(
+        "field.png"
+    ),
+) -> None:
+    """Draw the flow field in a plane.
+
+    Streamlines of the interfered flow in a plane through the scene, with the obstacle
+    sections, start and goal (2-D scenes ignore --plane).
+    """
+    from .scenarios.load import load_scenario
+
+    plane_spec = _plane(plane)
+    if not (math.isfinite(time_s) and time_s >= 0.0):
+        raise CliError(f"--time-s: must be a finite number >= 0, got {time_s}")
+    loaded = load_scenario(scenario)
+    path = _viz("field").save_field_png(loaded.scenario, plane_spec, time_s=time_s, path=out)
+    typer.echo(f"wrote {path}")
+
+
+@app.command()
+@_guard
+def report(directory: RunDirArg) -> None:
+    """Write report.html of a finished run (opens with no network)."""
+    from .scenarios.outputs import record_outputs
+
+    d = _run_dir(directory)
+    path = Path(_viz("report").write_report(d))
+    record_outputs(d, [path])
+    typer.echo(f"wrote {path}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``fluidnav`` console script (exits with the command's code)."""
+    try:
+        app(args=argv, prog_name="fluidnav")
+    except SystemExit:
+        raise
+    except KeyboardInterrupt:
+        _err("interrupted")
+        sys.exit(130)
+    except Exception as exc:
+        if _debug():
+            raise
+        if _is_user_error(exc):
+            _err(_message(exc))
+            sys.exit(EXIT_BAD_INPUT)
+        _err(f"internal error: {type(exc).__name__}: {exc} (this is a bug; set {DEBUG_ENV}=1 "
+             "for the traceback)")
+        sys.exit(EXIT_BUG)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,15 @@
+schema_version: 1
+name: cuboid
+description: "A box (16 x 8 x 12 m) yawed 30 deg across the path, as in the paper's figure 4."
+dims: 3
+dt_s: 0.1
+t_max_s: 150
+seed: 0
+vehicle: {model: kinematic, speed_mps: 1.5, radius_m: 0.5, max_yaw_rate_dps: 15,
+          max_pitch_rate_dps: 10, max_pitch_deg: 30, yaw_time_constant_s: 0.5,
+          pitch_time_constant_s: 0.5}
+start: {position_m: [0, 0, 20], heading_deg: 0, pitch_deg: 0}
+goal: {position_m: [100, 0, 20], tolerance_m: 1.0}
+obstacles:
+  - {id: box, shape: cuboid, center_m: [50, 1, 20], half_extents_m: [8, 4, 6],
+     orientation_deg: [30, 0, 0]}

@@ -1,0 +1,15 @@
+schema_version: 1
+name: narrow-gap
+description: "Two spheres (R 10 m) with an 8 m gap on the straight line between them."
+dims: 3
+dt_s: 0.1
+t_max_s: 150
+seed: 0
+vehicle: {model: kinematic, speed_mps: 1.5, radius_m: 0.5, max_yaw_rate_dps: 15,
+          max_pitch_rate_dps: 10, max_pitch_deg: 30, yaw_time_constant_s: 0.5,
+          pitch_time_constant_s: 0.5}
+start: {position_m: [0, 0, 20], heading_deg: 0, pitch_deg: 0}
+goal: {position_m: [100, 0, 20], tolerance_m: 1.0}
+obstacles:
+  - {id: west-rock, shape: sphere, center_m: [50, -14, 20], radius_m: 10}
+  - {id: east-rock, shape: sphere, center_m: [50, 14, 20], radius_m: 10}

@@ -1,0 +1,782 @@
+"""Scenario files and built-in names in, validated :class:`~fluidnav.sim.config.Scenario` out.
+
+The pipeline is: bytes -> UTF-8 text -> YAML or JSON -> :class:`~.schema.ScenarioModel`
+(pydantic, strict) -> semantic checks -> :class:`~fluidnav.sim.config.Scenario` (SI units,
+radians). Every failure on the way is a :class:`~fluidnav.errors.ScenarioError` whose message is
+one line naming the place and the value, e.g. ``obstacles[2].radius_m: must be > 0, got -1``.
+
+Examples
+--------
+>>> loaded = load_scenario("sphere")
+>>> loaded.scenario.name, len(loaded.scenario.obstacles)
+('sphere', 1)
+>>> import math
+>>> math.degrees(loaded.scenario.vehicle.max_yaw_rate)
+15.0
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import re
+import typing
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from .. import obstacles as _obs
+from ..errors import FluidnavError, ScenarioError
+from ..obstacles import SHAPES_2D, SHAPES_3D, Obstacle
+from ..sim.config import (
+    ConeConfig,
+    PlannerConfig,
+    RollingConfig,
+    Scenario,
+    SensorConfig,
+    TrackerConfig,
+    VehicleConfig,
+)
+from . import schema as S
+
+__all__ = [
+    "LoadedScenario",
+    "DEFAULT_SCENARIO",
+    "MAX_FILE_BYTES",
+    "load_scenario",
+    "load_file",
+    "load_builtin",
+    "scenario_from_data",
+    "parse_text",
+    "to_scenario",
+    "as_run_dict",
+    "dump_yaml",
+    "builtin_names",
+    "builtin_descriptions",
+    "builtin_text",
+    "format_validation_error",
+]
+
+DEFAULT_SCENARIO = "harbour"
+"""The built-in that ``fluidnav demo`` runs."""
+
+MAX_FILE_BYTES = 16 * 2**20
+"""Largest scenario file read, bytes."""
+
+_LIBRARY = "library"
+
+
+@dataclass(frozen=True, slots=True)
+class LoadedScenario:
+    """A validated scenario: the file's model and the dataclass the core runs.
+
+    Attributes
+    ----------
+    model : ScenarioModel
+        As validated, in file units (degrees), defaults filled in.
+    scenario : Scenario
+        In SI units and radians.
+    source : str
+        The path read, or ``builtin:<name>``.
+    """
+
+    model: S.ScenarioModel
+    scenario: Scenario
+    source: str
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self.scenario.name
+
+
+# -- text ----------------------------------------------------------------------------------------
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe YAML with YAML 1.2 floats (``1e-3`` is a number) and duplicate keys rejected."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    loader.flatten_mapping(node)
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            duplicate = key in seen
+            seen.add(key)
+        except TypeError:  # unhashable: construct_mapping reports it
+            continue
+        if duplicate:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+    return loader.construct_mapping(node, deep=True)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:map", _construct_mapping)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _yaml_message(exc: yaml.YAMLError) -> str:
+    if isinstance(exc, yaml.reader.ReaderError):
+        return (
+            f"not a text file: unacceptable character #x{exc.character:04x} "
+            f"at position {exc.position}"
+        )
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or getattr(exc, "context", None) or str(exc)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    return f"invalid YAML{where}: {_one_line(problem)}"
+
+
+def _json_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise ScenarioError(f"invalid JSON: duplicate key {k!r}")
+        out[k] = v
+    return out
+
+
+def parse_text(text: str, *, fmt: str = "yaml") -> Any:
+    """Parse scenario text (``fmt`` ``"yaml"`` or ``"json"``) into plain Python data.
+
+    Raises
+    ------
+    ScenarioError
+        Invalid YAML or JSON, or nesting too deep, with a one-line message.
+    """
+    try:
+        if fmt == "json":
+            return json.loads(text, object_pairs_hook=_json_pairs)
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(
+            f"invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}"
+        ) from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(_yaml_message(exc)) from None
+    except RecursionError:
+        raise ScenarioError("nested too deeply") from None
+
+
+def _read_text(path: Path) -> str:
+    try:
+        if path.is_dir():
+            raise ScenarioError("is a directory, not a scenario file")
+        with path.open("rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(f"cannot read: {exc.strerror or exc}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ScenarioError(f"larger than {MAX_FILE_BYTES // 2**20} MiB; not a scenario file")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
+        ) from None
+
+
+# -- pydantic errors as one line ----------------------------------------------------------------
+
+
+def _num(v: float) -> str:
+    if isinstance(v, float) and v.is_integer() and abs(v) < 1e15:
+        return str(int(v))
+    return repr(v)
+
+
+def _show(v: Any, limit: int = 60) -> str:
+    """A value as the user wrote it, short."""
+    if v is None:
+        s = "null"
+    elif isinstance(v, bool):
+        s = "true" if v else "false"
+    elif isinstance(v, int):
+        s = str(v) if abs(v) < 10**30 else f"{str(v)[:12]}... ({len(str(v))} digits)"
+    elif isinstance(v, float):
+        s = repr(v)
+    elif isinstance(v, str):
+        s = repr(v)
+    else:
+        try:
+            s = json.dumps(v, default=repr, allow_nan=True)
+        except (TypeError, ValueError, RecursionError):
+            s = repr(v)
+    s = _one_line(s)
+    return s if len(s) <= limit else s[: limit - 3] + "..."
+
+
+def _path(loc: tuple[int | str, ...]) -> str:
+    out = ""
+    for i, item in enumerate(loc):
+        if isinstance(item, int):
+            out += f"[{item}]"
+        elif i >= 2 and loc[i - 2] == "obstacles" and isinstance(loc[i - 1], int) and (
+            item in S.SHAPE_MODELS
+        ):
+            continue  # the discriminator's tag
+        else:
+            out += ("." if out else "") + str(item)
+    return out
+
+
+def _unwrap_model(annotation: Any) -> Any:
+    """The model class (or ``"obstacle"``) inside a field annotation, else None."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        if arg is S.SphereModel:
+            return "obstacle"
+        found = _unwrap_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _keys_at(loc: tuple[int | str, ...]) -> list[str]:
+    """The keys a mapping at ``loc`` may have (for 'did you mean')."""
+    cur: Any = S.ScenarioModel
+    for i, item in enumerate(loc):
+        if cur == "obstacle":
+            if isinstance(item, str) and item in S.SHAPE_MODELS:
+                cur = S.SHAPE_MODELS[item]
+            continue
+        if isinstance(item, int) or not (isinstance(cur, type) and issubclass(cur, BaseModel)):
+            continue
+        fields = {(f.alias or n): f for n, f in cur.model_fields.items()}
+        if item not in fields:
+            return []
+        cur = _unwrap_model(fields[item].annotation)
+        if cur is None:
+            return []
+        if cur == "obstacle" and i == len(loc) - 1:
+            return []
+    if cur == "obstacle":
+        return ["shape"]
+    if isinstance(cur, type) and issubclass(cur, BaseModel):
+        return [(f.alias or n) for n, f in cur.model_fields.items()]
+    return []
+
+
+_NAME_RULE = "letters, digits, '.', '_' or '-' (at most 64, starting with a letter or digit)"
+
+
+def _describe(err: Any) -> str:
+    """One pydantic error (a dict of ``ValidationError.errors()``) as ``path: message``."""
+    loc = tuple(err.get("loc", ()))
+    path = _path(loc) or "scenario"
+    kind = err.get("type", "")
+    ctx = err.get("ctx") or {}
+    value = err.get("input")
+    got = f", got {_show(value)}"
+    if kind == "missing":
+        return f"{path}: required key is missing"
+    if kind == "extra_forbidden":
+        parent = _path(loc[:-1]) or "scenario"
+        key = loc[-1] if loc else "?"
+        hint = ""
+        close = difflib.get_close_matches(str(key), _keys_at(loc[:-1]), n=1, cutoff=0.6)
+        if close:
+            hint = f" (did you mean {close[0]!r}?)"
+        return f"{parent}: unknown key {key!r}{hint}"
+    bounds = {
+        "greater_than": (">", "gt"),
+        "greater_than_equal": (">=", "ge"),
+        "less_than": ("<", "lt"),
+        "less_than_equal": ("<=", "le"),
+    }
+    if kind in bounds:
+        op, k = bounds[kind]
+        return f"{path}: must be {op} {_num(ctx.get(k, float('nan')))}{got}"
+    simple = {
+        "finite_number": "must be a finite number",
+        "float_type": "must be a number",
+        "int_type": "must be an integer",
+        "bool_type": "must be true or false",
+        "string_type": "must be a string",
+        "list_type": "must be a list",
+        "tuple_type": "must be a list",
+        "dict_type": "must be a mapping of keys",
+        "model_type": "must be a mapping of keys",
+        "model_attributes_type": "must be a mapping of keys",
+    }
+    if kind in simple:
+        return f"{path}: {simple[kind]}{got}"
+    if kind == "literal_error":
+        return f"{path}: must be one of {ctx.get('expected')}{got}"
+    if kind == "too_short":
+        return f"{path}: must have at least {ctx.get('min_length')} items, got " \
+               f"{ctx.get('actual_length')}"
+    if kind == "too_long":
+        return f"{path}: must have at most {ctx.get('max_length')} items, got " \
+               f"{ctx.get('actual_length')}"
+    if kind == "string_too_long":
+        return f"{path}: must be at most {ctx.get('max_length')} characters long"
+    if kind == "string_pattern_mismatch":
+        rule = _NAME_RULE if path == "name" else "a single line without control characters"
+        return f"{path}: must be {rule}{got}"
+    if kind == "union_tag_invalid":
+        shapes = ", ".join(S.SHAPE_MODELS)
+        return f"{path}.shape: unknown shape {_show(ctx.get('tag'))} (one of {shapes})"
+    if kind == "union_tag_not_found":
+        return f"{path}.shape: required key is missing (one of {', '.join(S.SHAPE_MODELS)})"
+    if kind == "value_error":
+        return f"{path}: {_one_line(str(ctx.get('error', err.get('msg', ''))))}"
+    msg = str(err.get("msg", "invalid"))
+    return f"{path}: {_one_line(msg[:1].lower() + msg[1:])}{got}"
+
+
+def format_validation_error(exc: ValidationError) -> str:
+    """The first error of ``exc`` as one line, with ``(and N more errors)`` when there are more."""
+    errors = exc.errors(include_url=False)
+    if not errors:  # pragma: no cover - pydantic always reports one
+        return "invalid scenario"
+    first = _describe(errors[0])
+    more = len(errors) - 1
+    if more:
+        first += f" (and {more} more error{'s' if more > 1 else ''})"
+    return first
+
+
+# -- semantic checks and conversion ----------------------------------------------------------
+
+
+def _fail(path: str, message: str) -> ScenarioError:
+    return ScenarioError(f"{path}: {message}")
+
+
+def _check_len(path: str, values: list[float] | None, n: int) -> None:
+    if values is not None and len(values) != n:
+        raise _fail(path, f"must have {n} items in a {n}-D scenario, got {len(values)}")
+
+
+def _label(k: int, o: Any) -> str:
+    return f"obstacle {o.id!r} (obstacles[{k}])" if o.id else f"obstacles[{k}] ({o.shape})"
+
+
+def _rad(value: float, cls: type, name: str, file_default: Any) -> float:
+    """Degrees to radians, the dataclass default itself when the file holds the default."""
+    if value == file_default:
+        return typing.cast(float, S._default(cls, name))
+    return math.radians(value)
+
+
+def _section(cls: type, model: BaseModel, where: str) -> Any:
+    """Dataclass ``cls`` from its section model (file units -> SI, lists -> tuples)."""
+    hints = typing.get_type_hints(cls)
+    kwargs: dict[str, Any] = {}
+    for fname, fk in S.file_keys(cls).items():
+        v = getattr(model, fk.key)
+        if fk.ordered and v is not None and v[0] > v[1]:
+            raise _fail(f"{where}.{fk.key}", f"must be [low, high] with low <= high, got "
+                        f"{_show(v)}")
+        if fk.degrees:
+            if v == S._file_default(S._default(cls, fname), fk):
+                v = S._default(cls, fname)
+            elif isinstance(v, list):
+                v = tuple(math.radians(x) for x in v)
+            else:
+                v = math.radians(v)
+        elif isinstance(v, list) and typing.get_origin(hints[fname]) is tuple:
+            v = tuple(v)
+        kwargs[fname] = v
+    try:
+        return cls(**kwargs)
+    except (FluidnavError, ValueError, TypeError) as exc:
+        raise _fail(where, _one_line(str(exc))) from None
+
+
+def _build_obstacle(k: int, o: Any, dims: int) -> Obstacle:
+    where = f"obstacles[{k}]"
+    if o.shape in SHAPES_3D and dims == 2:
+        raise _fail(f"{where}.shape", f"{o.shape!r} is a 3-D shape, in a 2-D scenario (use one "
+                    f"of {', '.join(SHAPES_2D)})")
+    if o.shape in SHAPES_2D and dims == 3:
+        raise _fail(f"{where}.shape", f"{o.shape!r} is a 2-D shape, in a 3-D scenario (use one "
+                    f"of {', '.join(SHAPES_3D)})")
+    traj = o.trajectory
+    if traj is not None:
+        for j in range(1, len(traj)):
+            if not traj[j][0] > traj[j - 1][0]:
+                raise _fail(f"{where}.trajectory[{j}][0]", f"times must increase, got "
+                            f"{_num(traj[j][0])} after {_num(traj[j - 1][0])}")
+        if o.velocity_mps is not None:
+            raise _fail(f"{where}.velocity_mps", "cannot be given with a trajectory (it sets the "
+                        "velocity)")
+        if o.center_m is not None and list(o.center_m) != list(traj[0][1:]):
+            raise _fail(f"{where}.center_m", f"must be the first trajectory point "
+                        f"{_show(traj[0][1:])} or be left out, got {_show(o.center_m)}")
+        center = tuple(traj[0][1:])
+    elif o.center_m is None:
+        raise _fail(f"{where}.center_m", "required key is missing (or give a trajectory)")
+    else:
+        center = tuple(o.center_m)
+    if dims == 3:
+        orientation = tuple(math.radians(a) for a in o.orientation_deg)
+    else:
+        orientation = (math.radians(o.orientation_deg), 0.0, 0.0)
+    kw: dict[str, Any] = {
+        "id": o.id,
+        "orientation": orientation,
+        "velocity": tuple(o.velocity_mps) if o.velocity_mps is not None else (),
+        "trajectory": tuple(tuple(r) for r in traj) if traj is not None else None,
+        "appear_at": o.appear_at_s,
+    }
+    try:
+        match o.shape:
+            case "sphere" | "circle":
+                make = _obs.sphere if dims == 3 else _obs.circle
+                return make(center, o.radius_m, **kw)
+            case "ellipsoid":
+                return _obs.ellipsoid(center, tuple(o.semi_axes_m), **kw)
+            case "ellipse":
+                return _obs.ellipse(center, tuple(o.semi_axes_m), **kw)
+            case "cylinder":
+                return _obs.cylinder(center, o.radius_m, o.height_m, exponent=o.exponent, **kw)
+            case "cone":
+                return _obs.cone(center, o.radius_m, o.height_m, **kw)
+            case "cuboid":
+                return _obs.cuboid(center, tuple(o.half_extents_m), exponent=o.exponent, **kw)
+            case "rectangle":
+                return _obs.rectangle(center, tuple(o.half_extents_m), exponent=o.exponent, **kw)
+            case "superquadric":
+                return _obs.superquadric(center, tuple(o.semi_axes_m), tuple(o.exponents), **kw)
+            case "superellipse":
+                return _obs.superellipse(center, tuple(o.semi_axes_m), tuple(o.exponents), **kw)
+    except (FluidnavError, ValueError, TypeError) as exc:
+        raise _fail(where, _one_line(str(exc))) from None
+    raise _fail(f"{where}.shape", f"unknown shape {o.shape!r}")  # pragma: no cover
+
+
+def _inside(o: Obstacle, point: tuple[float, ...], t: float, grow: float) -> bool:
+    env = o.grown(grow) if grow > 0 else o
+    return bool(float(env.gamma(point, t)) <= 1.0)
+
+
+def to_scenario(m: S.ScenarioModel) -> Scenario:
+    """The dataclass the core runs, after the checks no single key can make.
+
+    Raises
+    ------
+    ScenarioError
+        Lengths that disagree with ``dims``; depth limits; 2-D scenes with pitch; start inside
+        an obstacle that exists at ``t = 0`` (grown by the vehicle's radius); goal or a waypoint
+        inside a static obstacle; duplicate obstacle ids; trajectories; and whatever the
+        dataclasses themselves reject.
+    """
+    d = m.dims
+    _check_len("start.position_m", m.start.position_m, d)
+    _check_len("goal.position_m", m.goal.position_m, d)
+    for i, wm in enumerate(m.waypoints_m):
+        _check_len(f"waypoints_m[{i}]", wm, d)
+    _check_len("current_mps", m.current_mps, d)
+    if m.dt_plan_s is not None and m.dt_plan_s < m.dt_s:
+        raise _fail("dt_plan_s", f"must be >= dt_s ({_num(m.dt_s)}), got {_num(m.dt_plan_s)}")
+    if m.t_max_s < m.dt_s:
+        raise _fail("t_max_s", f"must be >= dt_s ({_num(m.dt_s)}), got {_num(m.t_max_s)}")
+    if m.t_max_s / m.dt_s > S.MAX_STEPS:
+        raise _fail("t_max_s", f"must be at most {S.MAX_STEPS} steps of dt_s, got "
+                    f"{_num(m.t_max_s)} / {_num(m.dt_s)}")
+    if abs(m.start.pitch_deg) > m.vehicle.max_pitch_deg:
+        raise _fail("start.pitch_deg", f"must be within +-{_num(m.vehicle.max_pitch_deg)} "
+                    f"(vehicle.max_pitch_deg), got {_num(m.start.pitch_deg)}")
+    if d == 2:
+        if m.start.pitch_deg != 0:
+            raise _fail("start.pitch_deg", f"must be 0 in a 2-D scenario, got "
+                        f"{_num(m.start.pitch_deg)}")
+        if m.depth_limits_m is not None:
+            raise _fail("depth_limits_m", f"only for dims 3, got {_show(m.depth_limits_m)} in a "
+                        "2-D scenario")
+    depth_limits: tuple[float, float] | None = None
+    if m.depth_limits_m is not None:
+        lo, hi = m.depth_limits_m
+        if not lo < hi:
+            raise _fail("depth_limits_m", f"must be [min, max] with min < max, got "
+                        f"{_show(m.depth_limits_m)}")
+        depth_limits = (lo, hi)
+        points = [("start.position_m", m.start.position_m), ("goal.position_m",
+                  m.goal.position_m)] + [(f"waypoints_m[{i}]", w) for i, w in
+                                         enumerate(m.waypoints_m)]
+        for path, pt in points:
+            if not lo <= pt[2] <= hi:
+                raise _fail(path, f"depth {_num(pt[2])} is outside depth_limits_m "
+                            f"[{_num(lo)}, {_num(hi)}]")
+    ids: dict[str, int] = {}
+    for k, om in enumerate(m.obstacles):
+        if om.id:
+            if om.id in ids:
+                raise _fail(f"obstacles[{k}].id", f"duplicate id {om.id!r} (also "
+                            f"obstacles[{ids[om.id]}])")
+            ids[om.id] = k
+    obstacles = tuple(_build_obstacle(k, om, d) for k, om in enumerate(m.obstacles))
+
+    v = m.vehicle
+    vd = S.VehicleModel.model_fields
+    vehicle = VehicleConfig(
+        model=v.model,
+        speed_mps=v.speed_mps,
+        radius_m=v.radius_m,
+        max_yaw_rate=_rad(v.max_yaw_rate_dps, VehicleConfig, "max_yaw_rate",
+                          vd["max_yaw_rate_dps"].default),
+        max_pitch_rate=_rad(v.max_pitch_rate_dps, VehicleConfig, "max_pitch_rate",
+                            vd["max_pitch_rate_dps"].default),
+        max_pitch=_rad(v.max_pitch_deg, VehicleConfig, "max_pitch", vd["max_pitch_deg"].default),
+        yaw_time_constant_s=v.yaw_time_constant_s,
+        pitch_time_constant_s=v.pitch_time_constant_s,
+    )
+    p = m.planner
+    planner = PlannerConfig(
+        name=p.name,
+        safety_margin_m=p.safety_margin_m,
+        rho0=p.rho0,
+        sigma0=p.sigma0,
+        theta=_rad(p.theta_deg, PlannerConfig, "theta",
+                   S.PlannerModel.model_fields["theta_deg"].default),
+        tau=p.tau,
+        lam=p.lam,
+        dynamic=p.dynamic,
+        tail_effect=p.tail_effect,
+        rolling=_section(RollingConfig, p.rolling, "planner.rolling"),
+        cone=_section(ConeConfig, p.cone, "planner.cone"),
+    )
+    sd = S.StartModel.model_fields
+    scenario = Scenario(
+        name=m.name,
+        description=m.description,
+        dims=d,
+        dt_s=m.dt_s,
+        dt_plan_s=m.dt_plan_s,
+        t_max_s=m.t_max_s,
+        seed=m.seed,
+        vehicle=vehicle,
+        start=tuple(m.start.position_m),
+        heading=_rad(m.start.heading_deg, Scenario, "heading", sd["heading_deg"].default),
+        pitch=_rad(m.start.pitch_deg, Scenario, "pitch", sd["pitch_deg"].default),
+        goal=tuple(m.goal.position_m),
+        goal_tolerance_m=m.goal.tolerance_m,
+        waypoints=tuple(tuple(w) for w in m.waypoints_m),
+        depth_limits_m=depth_limits,
+        sensor=SensorConfig(
+            range_m=m.sensor.range_m,
+            velocity_noise_mps=m.sensor.velocity_noise_mps,
+            position_noise_m=m.sensor.position_noise_m,
+        ),
+        current_mps=tuple(m.current_mps) if m.current_mps is not None else None,
+        planner=planner,
+        tracker=_section(TrackerConfig, m.tracker, "tracker"),
+        obstacles=obstacles,
+    )
+
+    start, goal, radius = scenario.start, scenario.goal, vehicle.radius_m
+    for k, (om, o) in enumerate(zip(m.obstacles, obstacles, strict=True)):
+        if o.exists_at(0.0) and _inside(o, start, 0.0, radius):
+            raise _fail("start.position_m", f"inside {_label(k, om)} at t = 0 (grown by the "
+                        f"vehicle radius {_num(radius)} m)")
+        if not o.is_moving:
+            if _inside(o, goal, 0.0, radius):
+                raise _fail("goal.position_m", f"inside static {_label(k, om)} (grown by the "
+                            f"vehicle radius {_num(radius)} m)")
+            for i, w in enumerate(scenario.waypoints):
+                if _inside(o, w, 0.0, radius):
+                    raise _fail(f"waypoints_m[{i}]", f"inside static {_label(k, om)} (grown by "
+                                f"the vehicle radius {_num(radius)} m)")
+    return scenario
+
+
+def scenario_from_data(data: Any, *, source: str = "<data>") -> LoadedScenario:
+    """Validate parsed data (a mapping) and convert it.
+
+    Raises
+    ------
+    ScenarioError
+        With a one-line message ``path: problem, got value`` (no file name).
+    """
+    if data is None:
+        raise ScenarioError("the file is empty (expected a mapping with schema_version, start, "
+                            "goal, ...)")
+    if not isinstance(data, dict):
+        kind = {list: "a list", str: "a string", int: "a number", float: "a number",
+                bool: "a boolean"}.get(type(data), type(data).__name__)
+        raise ScenarioError(f"scenario: must be a mapping of keys (schema_version, start, goal, "
+                            f"...), got {kind}")
+    try:
+        model = S.ScenarioModel.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(format_validation_error(exc)) from None
+    except RecursionError:
+        raise ScenarioError("nested too deeply") from None
+    return LoadedScenario(model=model, scenario=to_scenario(model), source=source)
+
+
+# -- files and built-ins -----------------------------------------------------------------------
+
+
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+
+
+def _load_text(text: str, *, fmt: str, label: str, source: str, stem: str) -> LoadedScenario:
+    try:
+        data = parse_text(text, fmt=fmt)
+        if isinstance(data, dict) and "name" not in data and _NAME.match(stem):
+            data = {**data, "name": stem}
+        return scenario_from_data(data, source=source)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{label}: {exc}") from None
+
+
+def load_file(path: str | Path) -> LoadedScenario:
+    """Load a YAML (or ``.json``) scenario file.
+
+    A file without ``name`` takes its file name (without the suffix) as the name.
+
+    Raises
+    ------
+    ScenarioError
+        ``<path>: <place>: <problem>``, one line.
+    """
+    p = Path(path)
+    try:
+        text = _read_text(p)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{p}: {exc}") from None
+    fmt = "json" if p.suffix.lower() == ".json" else "yaml"
+    return _load_text(text, fmt=fmt, label=str(p), source=str(p), stem=p.stem)
+
+
+def _library() -> Any:
+    return resources.files("fluidnav.scenarios").joinpath(_LIBRARY)
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in scenarios, sorted."""
+    return sorted(
+        e.name[: -len(".yaml")] for e in _library().iterdir() if e.name.endswith(".yaml")
+    )
+
+
+def builtin_text(name: str) -> str:
+    """The YAML text of built-in ``name``."""
+    if name not in builtin_names():
+        raise ScenarioError(f"{name!r}: no such built-in scenario (one of "
+                            f"{', '.join(builtin_names())})")
+    return str(_library().joinpath(f"{name}.yaml").read_text(encoding="utf-8"))
+
+
+def builtin_descriptions() -> list[tuple[str, str]]:
+    """``(name, first line of its description)`` of every built-in, without validating."""
+    out = []
+    for name in builtin_names():
+        data = parse_text(builtin_text(name))
+        desc = str(data.get("description", "")) if isinstance(data, dict) else ""
+        out.append((name, desc.strip().splitlines()[0] if desc.strip() else ""))
+    return out
+
+
+def load_builtin(name: str) -> LoadedScenario:
+    """Load built-in scenario ``name`` (see :func:`builtin_names`)."""
+    text = builtin_text(name)
+    return _load_text(text, fmt="yaml", label=name, source=f"builtin:{name}", stem=name)
+
+
+def load_scenario(source: str | Path) -> LoadedScenario:
+    """Load a scenario from a file path or a built-in name.
+
+    An existing file wins over a built-in of the same name.
+
+    Parameters
+    ----------
+    source : str or Path
+        A YAML or JSON file, or the name of a built-in (``fluidnav scenarios`` lists them).
+
+    Returns
+    -------
+    LoadedScenario
+
+    Raises
+    ------
+    ScenarioError
+        A file that does not exist and is not a built-in, or any problem in the file; one line.
+    """
+    text = str(source)
+    path = Path(source)
+    if isinstance(source, Path) or path.exists():
+        return load_file(path)
+    if text in builtin_names():
+        return load_builtin(text)
+    if path.suffix.lower() in (".yaml", ".yml", ".json") or "/" in text or "\\" in text:
+        raise ScenarioError(f"{text}: no such file")
+    raise ScenarioError(f"{text}: no such file or built-in scenario (built-ins: "
+                        f"{', '.join(builtin_names())})")
+
+
+# -- the scenario as run -----------------------------------------------------------------------
+
+
+def as_run_dict(model: S.ScenarioModel, *, seed: int | None = None) -> dict[str, Any]:
+    """The scenario as run: every key with its value, defaults filled in, in file units.
+
+    Loading :func:`dump_yaml` of this again gives an equal :class:`Scenario`.
+
+    Parameters
+    ----------
+    model : ScenarioModel
+    seed : int, optional
+        The seed actually used (``--seed``), written instead of the file's.
+    """
+    d = model.model_dump(mode="json", by_alias=True)
+    if seed is not None:
+        d["seed"] = int(seed)
+    first = ("shape", "id", "center_m")
+    last = ("orientation_deg", "velocity_mps", "trajectory", "appear_at_s")
+    d["obstacles"] = [
+        {k: o[k] for k in first}
+        | {k: v for k, v in o.items() if k not in first + last}
+        | {k: o[k] for k in last}
+        for o in d["obstacles"]
+    ]
+    return d
+
+
+class _Dumper(yaml.SafeDumper):
+    """Block mappings; lists of scalars inline (``[x, y, z]``)."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
+    flow = all(not isinstance(x, dict | list) for x in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_Dumper.add_representer(list, _represent_list)
+
+
+def dump_yaml(run_dict: dict[str, Any]) -> str:
+    """YAML text of a run dict (key order kept, lists of numbers inline)."""
+    return yaml.dump(
+        run_dict, Dumper=_Dumper, sort_keys=False, default_flow_style=False, width=100,
+        allow_unicode=True,
+    )
