@@ -31,18 +31,20 @@ __all__ = [
     "initial_flow",
     "response_coefficients",
     "weights",
+    "influence_taper",
     "tangent_direction",
     "modulation_matrix",
     "ubar",
     "ubar_numpy",
     "ubar_point_into",
     "ubar_many_into",
+    "point_step_into",
     "integrate_point_model",
 ]
 
 # Layout of the parameter vector the kernels read.
-P_U, P_RHO0, P_SIGMA0, P_THETA, P_TAU, P_LAM, P_DYN, P_TAIL = range(8)
-NPRM = 8
+P_U, P_RHO0, P_SIGMA0, P_THETA, P_TAU, P_LAM, P_DYN, P_TAIL, P_INF = range(9)
+NPRM = 9
 G_FLOOR = 1e-12  # floor of Gamma - 1 in the weights (P 7)
 COEF_MAX = 2.0  # saturation of the coefficients inside an envelope
 
@@ -69,6 +71,12 @@ class FlowParams:
         Reference velocity: the most dangerous obstacle's, or the weighted sum.
     tail_effect : bool
         Keep modulating behind obstacles the flow moves away from (classic IFDS).
+    influence_m : float
+        Range of an obstacle's influence (> 0), m, measured from the obstacle's bounding
+        sphere: beyond ``influence_m`` its weight and corrections fade smoothly (C1) to exactly
+        zero at ``2 influence_m``. The paper's power-law repulsion never vanishes (a lone
+        obstacle 1e6 m away would still bend the flow by ~1e-4 U); the default, 1 km, is far
+        beyond any sensor range, so nothing a planner sees is changed.
     """
 
     speed: float = 1.0
@@ -79,6 +87,7 @@ class FlowParams:
     lam: float = 8.0
     dynamic: Literal["priority", "weighted"] = "priority"
     tail_effect: bool = False
+    influence_m: float = 1000.0
     _array: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -89,6 +98,7 @@ class FlowParams:
             ("theta", self.theta, lambda v: True, "finite"),
             ("tau", self.tau, lambda v: v in (-1.0, 1.0), "+1 or -1"),
             ("lam", self.lam, lambda v: v > 0, "> 0"),
+            ("influence_m", self.influence_m, lambda v: v > 0, "> 0"),
         )
         for name, value, ok, what in checks:
             v = float(value)
@@ -106,6 +116,7 @@ class FlowParams:
                 self.lam,
                 1.0 if self.dynamic == "weighted" else 0.0,
                 1.0 if self.tail_effect else 0.0,
+                self.influence_m,
             ]
         )
         arr.setflags(write=False)
@@ -119,7 +130,8 @@ class FlowParams:
     def replace(self, **changes: Any) -> FlowParams:
         """A copy with some fields changed."""
         kw = {k: getattr(self, k) for k in (
-            "speed", "rho0", "sigma0", "theta", "tau", "lam", "dynamic", "tail_effect")}
+            "speed", "rho0", "sigma0", "theta", "tau", "lam", "dynamic", "tail_effect",
+            "influence_m")}
         kw.update(changes)
         return FlowParams(**kw)
 
@@ -140,6 +152,17 @@ def _coef(gam: float, r: float) -> float:  # pragma: no cover - compiled
     if x >= 0.6931471805599453:  # log 2
         return COEF_MAX
     return math.exp(x)
+
+
+@njit(cache=True, inline="always")
+def _taper(gap: float, reach: float) -> float:  # pragma: no cover - compiled
+    """1 up to ``reach``, a C1 smoothstep down to exactly 0 at ``2 reach``."""
+    if gap <= reach:
+        return 1.0
+    if gap >= 2.0 * reach:
+        return 0.0
+    s = (gap - reach) / reach
+    return 1.0 - s * s * (3.0 - 2.0 * s)
 
 
 @njit(cache=True)
@@ -180,8 +203,11 @@ def ubar_point_into(
     gam = np.empty(nk)
     nrm = np.empty((nk, d))
     dk = np.empty(nk)
+    tp = np.empty(nk)
     x = np.empty(d)
     gl = np.empty(d)
+    reach = prm[P_INF]
+    n_active = 0
     for k in range(nk):
         dd = 0.0
         for i in range(d):
@@ -191,6 +217,14 @@ def ubar_point_into(
             x[i] = acc
             dd += acc * acc
         dk[k] = math.sqrt(dd)
+        size = 0.0
+        for i in range(d):
+            size += obs[k, C_AXES + i] * obs[k, C_AXES + i]
+        tp[k] = _taper(dk[k] - math.sqrt(size), reach)
+        if tp[k] == 0.0:
+            gam[k] = math.inf
+            continue
+        n_active += 1
         gam[k] = gamma_grad_local(x, obs[k, C_AXES : C_AXES + d], obs[k, C_EXPS : C_EXPS + d], gl)
         for i in range(d):
             acc = 0.0
@@ -198,31 +232,43 @@ def ubar_point_into(
                 acc += obs[k, C_ROT + i * d + j] * gl[j]
             nrm[k, i] = acc
 
-    # weights (P 7): w_k = 1 / prod_{i != k} (1 + g_k / g_i)
-    w = np.empty(nk)
+    if n_active == 0:
+        for i in range(d):
+            out[i] = u[i]
+        return
+
+    # weights (P 7): w_k = taper_k / prod_{i != k} (1 + taper_i g_k / g_i)
+    w = np.zeros(nk)
     if nk == 1:
         w[0] = 1.0
     else:
         ginv = np.empty(nk)
         for k in range(nk):
             g = gam[k] - 1.0
-            ginv[k] = 1.0 / (g if g > G_FLOOR else G_FLOOR)
+            ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
         wsum = 0.0
         for k in range(nk):
-            gk = 1.0 / ginv[k]
+            if tp[k] == 0.0:
+                continue
+            g = gam[k] - 1.0
+            gk = g if g > G_FLOOR else G_FLOOR
             prod = 1.0
             for i in range(nk):
                 if i != k:
                     prod *= 1.0 + gk * ginv[i]
-            w[k] = 1.0 / prod
+            w[k] = tp[k] / prod
             wsum += w[k]
         if not (wsum > 0.0 and wsum < math.inf):
             # many obstacles: the products under- or overflow; take logarithms
             lw = np.empty(nk)
             lmax = -math.inf
             for k in range(nk):
-                gk = 1.0 / ginv[k]
-                s = 0.0
+                lw[k] = -math.inf
+                if tp[k] == 0.0:
+                    continue
+                g = gam[k] - 1.0
+                gk = g if g > G_FLOOR else G_FLOOR
+                s = math.log(tp[k])
                 for i in range(nk):
                     if i != k:
                         s -= math.log1p(gk * ginv[i])
@@ -231,7 +277,7 @@ def ubar_point_into(
                     lmax = s
             wsum = 0.0
             for k in range(nk):
-                w[k] = math.exp(lw[k] - lmax)
+                w[k] = math.exp(lw[k] - lmax) if tp[k] > 0.0 else 0.0
                 wsum += w[k]
         for k in range(nk):
             w[k] /= wsum
@@ -245,9 +291,9 @@ def ubar_point_into(
         vn2 = 0.0
         for i in range(d):
             vn2 += obs[k, C_VEL + i] * obs[k, C_VEL + i]
-        if vn2 == 0.0:
+        if vn2 == 0.0 or tp[k] == 0.0:
             continue
-        fade = math.exp(-(gam[k] - 1.0) / lam)
+        fade = tp[k] * math.exp(-(gam[k] - 1.0) / lam)
         if weighted:
             for i in range(d):
                 v[i] += w[k] * fade * obs[k, C_VEL + i]
@@ -271,10 +317,18 @@ def ubar_point_into(
     n = np.empty(d)
     t = np.empty(d)
     for k in range(nk):
-        nn = 0.0
+        if w[k] == 0.0:
+            continue
+        # scale n by its largest component (every term is invariant to the scale of n, and
+        # a gradient of 1e-160 near a centre would underflow n.n)
+        scale = 0.0
         for i in range(d):
-            n[i] = nrm[k, i]
-            nn += n[i] * n[i]
+            scale = max(scale, abs(nrm[k, i]))
+        nn = 0.0
+        if scale > 0.0:
+            for i in range(d):
+                n[i] = nrm[k, i] / scale
+                nn += n[i] * n[i]
         if nn == 0.0:
             # no normal at the centre: take the direction against the flow
             an = 0.0
@@ -299,7 +353,7 @@ def ubar_point_into(
         na = 0.0
         for i in range(d):
             na += n[i] * a[i]
-        c_r = _coef(gam[k], rho0 * f) / nn
+        c_r = tp[k] * _coef(gam[k], rho0 * f) / nn
         for i in range(d):
             out[i] += w[k] * (a[i] - n[i] * na * c_r)
         if sigma0 > 0.0:
@@ -328,7 +382,7 @@ def ubar_point_into(
                 t[0] = tau * n[1]
                 t[1] = -tau * n[0]
                 t_len = n_len
-            c_s = _coef(gam[k], sigma0 * f) * na / (t_len * n_len)
+            c_s = tp[k] * _coef(gam[k], sigma0 * f) * na / (t_len * n_len)
             for i in range(d):
                 out[i] += w[k] * t[i] * c_s
 
@@ -416,18 +470,33 @@ def response_coefficients(
     return rho0 * f, sigma0 * f
 
 
-def weights(gammas: Any) -> FloatArray:
-    """Normalised weights ``w~_k`` (P 7) from Gamma of every obstacle; (..., K) -> (..., K)."""
+def weights(gammas: Any, tapers: Any | None = None) -> FloatArray:
+    """Normalised weights ``w~_k`` (P 7) from Gamma of every obstacle; (..., K) -> (..., K).
+
+    ``w_k = prod_{i != k} g_i / (g_i + g_k)`` with ``g = max(Gamma - 1, 1e-12)``; with
+    ``tapers`` (the influence fade of each obstacle, 1 near), ``w_k = taper_k /
+    prod_{i != k} (1 + taper_i g_k / g_i)``.
+    """
     gam = np.asarray(gammas, dtype=np.float64)
+    tp = np.ones_like(gam) if tapers is None else np.asarray(tapers, dtype=np.float64)
     g = np.maximum(gam - 1.0, G_FLOOR)
-    ratio = g[..., :, None] / g[..., None, :]  # [k, i] = g_k / g_i
+    with np.errstate(invalid="ignore"):
+        ratio = np.where(tp[..., None, :] > 0, tp[..., None, :] * g[..., :, None]
+                         / np.where(np.isfinite(g), g, 1.0)[..., None, :], 0.0)
     logs = np.log1p(ratio)
     k = g.shape[-1]
     logs[..., np.arange(k), np.arange(k)] = 0.0
-    lw = -np.sum(logs, axis=-1)
+    with np.errstate(divide="ignore"):
+        lw = np.log(tp) - np.sum(logs, axis=-1)
     lw -= np.max(lw, axis=-1, keepdims=True)
     w = np.exp(lw)
     return w / np.sum(w, axis=-1, keepdims=True)
+
+
+def influence_taper(gap: Any, reach: float) -> FloatArray:
+    """1 up to ``reach``, C1 smoothstep to exactly 0 at ``2 reach`` (see FlowParams)."""
+    s = np.clip((np.asarray(gap, dtype=np.float64) - reach) / reach, 0.0, 1.0)
+    return np.asarray(1.0 - s * s * (3.0 - 2.0 * s))
 
 
 def tangent_direction(n: Any, u: Any, theta: float = 0.0, tau: float = 1.0) -> FloatArray:
@@ -449,20 +518,25 @@ def tangent_direction(n: Any, u: Any, theta: float = 0.0, tau: float = 1.0) -> F
 
 
 def _coef_np(gam: float, r: float) -> float:
+    """``|Gamma|^(-1/r)`` saturated at COEF_MAX (the kernel's ``_coef``, in Python)."""
     if gam <= 0.0:
         return COEF_MAX
     if r <= 0.0:
         return 0.0 if gam > 1.0 else (1.0 if gam == 1.0 else COEF_MAX)
-    return min(COEF_MAX, float(gam) ** (-1.0 / r))
+    x = -math.log(gam) / r
+    return COEF_MAX if x >= math.log(COEF_MAX) else math.exp(x)
 
 
 def modulation_matrix(
     n: Any, gamma: float, rho: float, sigma: float, t: Any | None
 ) -> FloatArray:
-    """``M_k = I - n n^T/(|Gamma|^(1/rho) n^T n) + t n^T/(|Gamma|^(1/sigma) ||t|| ||n||)``."""
+    """``M_k = I - n n^T/(|Gamma|^(1/rho) n^T n) + t n^T/(|Gamma|^(1/sigma) ||t|| ||n||)``.
+
+    ``t = None`` leaves the tangential term out (``sigma0 = 0``).
+    """
     n = np.asarray(n, dtype=np.float64)
     m = np.eye(n.shape[0]) - np.outer(n, n) * _coef_np(gamma, rho) / (n @ n)
-    if t is not None and sigma > 0:
+    if t is not None:
         t = np.asarray(t, dtype=np.float64)
         m = m + np.outer(t, n) * _coef_np(gamma, sigma) / (
             np.linalg.norm(t) * np.linalg.norm(n)
@@ -480,14 +554,23 @@ def ubar_numpy(point: Any, goal: Any, obstacles: ObstacleSet, params: FlowParams
         return u
     d_goal = float(np.linalg.norm(p - g))
     gams, normals, mats = [], [], []
+    tapers = influence_taper(
+        np.linalg.norm(p - obstacles.centers, axis=1)
+        - np.linalg.norm(obstacles.semi_axes, axis=1),
+        params.influence_m,
+    )
+    if not np.any(tapers > 0):
+        return u
     for k in range(k_count):
         rot = obstacles.rotations[k]
         x = rot.T @ (p - obstacles.centers[k])
         s, e = obstacles.semi_axes[k], obstacles.exponents[k]
-        gams.append(float(np.sum(np.abs(x / s) ** (2 * e))))
+        gams.append(float(np.sum(np.abs(x / s) ** (2 * e))) if tapers[k] > 0 else np.inf)
         normals.append(rot @ (2 * e * np.sign(x) * np.abs(x / s) ** (2 * e - 1) / s))
-    w = weights(np.array(gams)) if k_count > 1 else np.ones(1)
-    fades = np.exp(-(np.array(gams) - 1.0) / params.lam)[:, None] * obstacles.velocities
+    w = weights(np.array(gams), tapers) if k_count > 1 else np.ones(1)
+    with np.errstate(invalid="ignore"):
+        fade = np.where(tapers > 0, tapers * np.exp(-(np.array(gams) - 1.0) / params.lam), 0.0)
+    fades = fade[:, None] * obstacles.velocities
     if params.dynamic == "weighted":
         v = np.sum(w[:, None] * fades, axis=0)
     else:
@@ -495,19 +578,26 @@ def ubar_numpy(point: Any, goal: Any, obstacles: ObstacleSet, params: FlowParams
         v = fades[int(np.argmax(norms))] if np.max(norms) > 0 else np.zeros_like(u)
     a = u - v
     for k in range(k_count):
+        if tapers[k] == 0.0:
+            mats.append(np.eye(len(p)))
+            continue
         n = normals[k]
-        if n @ n == 0.0:
+        scale = float(np.max(np.abs(n)))
+        if scale == 0.0:
             if a @ a == 0.0:
                 mats.append(np.eye(len(p)))
                 continue
             n = -a
+        else:
+            n = n / scale  # every term is invariant to the scale of n
         if not params.tail_effect and n @ (u - obstacles.velocities[k]) >= 0:
             mats.append(np.eye(len(p)))
             continue
         d_center = float(np.linalg.norm(p - obstacles.centers[k]))
         rho, sigma = response_coefficients(d_center, d_goal, params.rho0, params.sigma0)
         t = tangent_direction(n, u, params.theta, params.tau) if params.sigma0 > 0 else None
-        mats.append(modulation_matrix(n, gams[k], float(rho), float(sigma), t))
+        m_k = modulation_matrix(n, gams[k], float(rho), float(sigma), t)
+        mats.append(np.eye(len(p)) + tapers[k] * (m_k - np.eye(len(p))))
     m = sum(w[k] * mats[k] for k in range(k_count))
     return np.asarray(m @ a + v)
 
@@ -531,6 +621,9 @@ class PointPath:
         Summed step lengths, m.
     min_gamma : float
         Least Gamma over the positions after each step (inf with no obstacles).
+    guarded_steps : int
+        Sub-steps where the plain Euler step would have entered an envelope and the guard
+        of :func:`point_step_into` acted (0 on ordinary paths).
     """
 
     positions: FloatArray
@@ -539,6 +632,116 @@ class PointPath:
     steps: int
     length: float
     min_gamma: float
+    guarded_steps: int = 0
+
+
+@njit(cache=True)
+def _min_gamma_ratio(
+    q: FloatArray, obs: FloatArray, h: float, ref: FloatArray, x: FloatArray, gl: FloatArray
+) -> int:  # pragma: no cover - compiled
+    """Index of an obstacle (moved by ``velocity * h``) that ``q`` has entered, or -1.
+
+    Entered means Gamma < 1 where it was >= 1 before (``ref``), or Gamma decreased inside.
+    """
+    d = q.shape[0]
+    for k in range(obs.shape[0]):
+        for i in range(d):
+            acc = 0.0
+            for j in range(d):
+                c = obs[k, C_CENTER + j] + obs[k, C_VEL + j] * h
+                acc += (q[j] - c) * obs[k, C_ROT + j * d + i]
+            x[i] = acc
+        g = gamma_grad_local(x, obs[k, C_AXES : C_AXES + d], obs[k, C_EXPS : C_EXPS + d], gl)
+        if g < 1.0 and g < ref[k]:
+            return k
+    return -1
+
+
+@njit(cache=True)
+def point_step_into(
+    p: FloatArray, goal: FloatArray, obs: FloatArray, prm: FloatArray, dt: float,
+    out: FloatArray,
+) -> int:  # pragma: no cover - compiled
+    """One guarded step of the point model from ``p`` over ``dt`` into ``out``.
+
+    The step is ``p + ubar(p) dt`` unless that would enter an envelope (which the continuous
+    flow does not do, except in the crevice where two envelopes nearly touch): then the step
+    is halved, up to three times, and where even an eighth of it enters, the inward normal
+    part of the flow is removed for that sub-step (the point slides along the surface, or
+    waits where it cannot). Returns the number of sub-steps that needed the guard (0 normally).
+    """
+    d = p.shape[0]
+    nk = obs.shape[0]
+    v = np.empty(d)
+    q = p.copy()
+    cand = np.empty(d)
+    x = np.empty(d)
+    gl = np.empty(d)
+    ref = np.empty(nk)
+    guarded = 0
+    done = 0.0
+    while done < dt * (1.0 - 1e-12):
+        # obstacles at the start of this sub-step
+        sub = obs.copy()
+        for k in range(nk):
+            for i in range(d):
+                sub[k, C_CENTER + i] += obs[k, C_VEL + i] * done
+        for k in range(nk):
+            for i in range(d):
+                acc = 0.0
+                for j in range(d):
+                    acc += (q[j] - sub[k, C_CENTER + j]) * sub[k, C_ROT + j * d + i]
+                x[i] = acc
+            ref[k] = gamma_grad_local(
+                x, sub[k, C_AXES : C_AXES + d], sub[k, C_EXPS : C_EXPS + d], gl)
+        ubar_point_into(q, goal, sub, prm, v)
+        rest = dt - done
+        ok = False
+        for m in range(4):
+            h = min(rest, dt / (1 << m))
+            for i in range(d):
+                cand[i] = q[i] + v[i] * h
+            if _min_gamma_ratio(cand, sub, h, ref, x, gl) < 0:
+                ok = True
+                break
+        if not ok:
+            guarded += 1
+            # remove the inward normal components of the envelopes entered, then check
+            for _ in range(4):
+                k = _min_gamma_ratio(cand, sub, h, ref, x, gl)
+                if k < 0:
+                    ok = True
+                    break
+                for i in range(d):
+                    acc = 0.0
+                    for j in range(d):
+                        acc += (q[j] - sub[k, C_CENTER + j]) * sub[k, C_ROT + j * d + i]
+                    x[i] = acc
+                gamma_grad_local(x, sub[k, C_AXES : C_AXES + d], sub[k, C_EXPS : C_EXPS + d], gl)
+                nn = 0.0
+                nv = 0.0
+                for i in range(d):
+                    acc = 0.0
+                    for j in range(d):
+                        acc += sub[k, C_ROT + i * d + j] * gl[j]
+                    x[i] = acc
+                    nn += acc * acc
+                for i in range(d):
+                    nv += x[i] * (v[i] - sub[k, C_VEL + i])
+                if nn > 0.0 and nv < 0.0:
+                    for i in range(d):
+                        v[i] -= x[i] * nv / nn
+                for i in range(d):
+                    cand[i] = q[i] + v[i] * h
+            if not ok:
+                for i in range(d):
+                    cand[i] = q[i]  # wait here for this sub-step
+        for i in range(d):
+            q[i] = cand[i]
+        done += h
+    for i in range(d):
+        out[i] = q[i]
+    return guarded
 
 
 @njit(cache=True)
@@ -552,7 +755,7 @@ def _integrate_cv(
     tol: float,
     max_steps: int,
     out: FloatArray,
-) -> tuple[int, float, float]:  # pragma: no cover - compiled
+) -> tuple[int, float, float, int]:  # pragma: no cover - compiled
     d = start.shape[0]
     obs = obs0.copy()
     nk = obs.shape[0]
@@ -564,6 +767,7 @@ def _integrate_cv(
     length = 0.0
     min_gam = math.inf
     steps = 0
+    guarded = 0
     for j in range(max_steps):
         dist = 0.0
         for i in range(d):
@@ -574,11 +778,11 @@ def _integrate_cv(
         for k in range(nk):
             for i in range(d):
                 obs[k, C_CENTER + i] = obs0[k, C_CENTER + i] + obs0[k, C_VEL + i] * (t - t0)
-        ubar_point_into(out[j], goal, obs, prm, v)
+        guarded += point_step_into(out[j], goal, obs, prm, dt, v)
         step = 0.0
         for i in range(d):
-            out[j + 1, i] = out[j, i] + v[i] * dt
-            step += (v[i] * dt) ** 2
+            out[j + 1, i] = v[i]
+            step += (v[i] - out[j, i]) ** 2
         length += math.sqrt(step)
         steps = j + 1
         tn = t0 + (j + 1) * dt
@@ -592,7 +796,7 @@ def _integrate_cv(
             gk = gamma_grad_local(x, obs0[k, C_AXES : C_AXES + d], obs0[k, C_EXPS : C_EXPS + d], gl)
             if gk < min_gam:
                 min_gam = gk
-    return steps, length, min_gam
+    return steps, length, min_gam, guarded
 
 
 def integrate_point_model(
@@ -656,12 +860,12 @@ def integrate_point_model(
     _check_inputs(p0, g, oset if oset is not None else ObstacleSet.empty(dim))
     out = np.empty((int(max_steps) + 1, dim))
     if oset is not None:
-        steps, length, min_gam = _integrate_cv(
+        steps, length, min_gam, guarded = _integrate_cv(
             p0, g, np.ascontiguousarray(oset.data), params.array, float(t0), float(dt),
             float(tol), int(max_steps), out,
         )
     else:
-        steps, length, min_gam = _integrate_general(
+        steps, length, min_gam, guarded = _integrate_general(
             p0, g, obs_list, params, float(t0), float(dt), float(tol), int(max_steps), out
         )
     pos = out[: steps + 1].copy()
@@ -675,6 +879,7 @@ def integrate_point_model(
         steps=int(steps),
         length=float(length),
         min_gamma=float(min_gam),
+        guarded_steps=int(guarded),
     )
 
 
@@ -688,22 +893,22 @@ def _integrate_general(
     tol: float,
     max_steps: int,
     out: FloatArray,
-) -> tuple[int, float, float]:
+) -> tuple[int, float, float, int]:
     """The point model with trajectories and appearance times, one ObstacleSet per step."""
     dim = p0.shape[0]
     out[0] = p0
     v = np.empty(dim)
-    length, min_gam, steps = 0.0, math.inf, 0
+    length, min_gam, steps, guarded = 0.0, math.inf, 0, 0
     prm = params.array
     for j in range(max_steps):
         if np.linalg.norm(out[j] - g) < tol:
             break
         oset = ObstacleSet.from_obstacles(obstacles, t0 + j * dt, dim=dim)
-        ubar_point_into(out[j], g, np.ascontiguousarray(oset.data), prm, v)
-        out[j + 1] = out[j] + v * dt
-        length += float(np.linalg.norm(v * dt))
+        guarded += point_step_into(out[j], g, np.ascontiguousarray(oset.data), prm, dt, v)
+        out[j + 1] = v
+        length += float(np.linalg.norm(out[j + 1] - out[j]))
         steps = j + 1
         after = ObstacleSet.from_obstacles(obstacles, t0 + steps * dt, dim=dim)
         if len(after):
             min_gam = min(min_gam, float(np.min(after.gamma(out[j + 1]))))
-    return steps, length, min_gam
+    return steps, length, min_gam, guarded
