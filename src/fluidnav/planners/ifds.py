@@ -1,0 +1,137 @@
+"""The IFDS planner: follow the interfered flow, optionally with rolling optimisation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..flow import FlowParams, ubar_point_into
+from ..geometry import FloatArray
+from ..rolling import RollingConfig, RollingOptimizer
+from .base import Command, Observation, register
+
+__all__ = ["IFDSPlanner", "flow_lookahead"]
+
+
+def flow_lookahead(
+    position: FloatArray,
+    goal: FloatArray,
+    data: FloatArray,
+    prm: FloatArray,
+    distance: float,
+    substeps: int = 4,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Follow the flow ``distance`` metres from ``position``.
+
+    Returns
+    -------
+    flow : (D,) the flow at ``position``
+    target : (D,) the point reached (never beyond the goal)
+    direction : (D,) unit direction of the flow at ``target`` (the path there)
+    """
+    d = position.shape[0]
+    here = np.empty(d)
+    ubar_point_into(position, goal, data, prm, here)
+    p = position.copy()
+    v = here.copy()
+    h = distance / substeps
+    for _ in range(substeps):
+        n = float(np.linalg.norm(v))
+        to_goal = float(np.linalg.norm(goal - p))
+        if n <= 1e-12 or to_goal <= 1e-9:
+            break
+        p = p + v / n * min(h, to_goal)
+        ubar_point_into(p, goal, data, prm, v)
+    n = float(np.linalg.norm(v))
+    if n > 1e-12:
+        direction = v / n
+    else:
+        g = goal - position
+        ng = float(np.linalg.norm(g))
+        direction = g / ng if ng > 0 else np.eye(d)[0]
+    return here, p, direction
+
+
+@register("ifds")
+class IFDSPlanner:
+    """Heads along the interfered flow (SPEC 3), the coefficients fixed or rolling (SPEC 5).
+
+    Parameters
+    ----------
+    flow : FlowParams
+        The coefficients (the start point of the rolling optimiser when it is on).
+    dims : int
+        2 or 3.
+    lookahead_m : float
+        How far along the flow the guidance target lies.
+    rolling : RollingConfig or None
+        Rolling optimisation; off when None or not enabled.
+    r_max, q_max, theta_max : float
+        The vehicle's limits (rad/s, rad/s, rad), for the rolling optimiser.
+    depth_limits : (min, max) or None
+    """
+
+    name = "ifds"
+
+    def __init__(
+        self,
+        flow: FlowParams,
+        dims: int = 3,
+        *,
+        lookahead_m: float = 5.0,
+        rolling: RollingConfig | None = None,
+        r_max: float = math.radians(15.0),
+        q_max: float = math.radians(10.0),
+        theta_max: float = math.radians(30.0),
+        depth_limits: tuple[float, float] | None = None,
+    ) -> None:
+        self.flow = flow
+        self.dims = dims
+        self.lookahead_m = lookahead_m
+        self.optimizer: RollingOptimizer | None = None
+        if rolling is not None and rolling.enabled:
+            self.optimizer = RollingOptimizer(
+                rolling, base=flow, dims=dims, r_max=r_max, q_max=q_max,
+                theta_max=theta_max, depth_limits=depth_limits,
+            )
+        self._last_dir: FloatArray | None = None
+
+    def reset(self, seed: int | None = None) -> None:
+        """Forget the warm start and the last direction."""
+        if self.optimizer is not None:
+            self.optimizer.reset()
+        self._last_dir = None
+
+    def plan(self, observation: Observation) -> Command:
+        """Head along the flow at the look-ahead point."""
+        ob = observation
+        params = self.flow.replace(speed=ob.speed) if ob.speed != self.flow.speed else self.flow
+        feasible = True
+        if self.optimizer is not None and len(ob.obstacles):
+            res = self.optimizer.optimize(
+                ob.position, ob.heading, ob.pitch, ob.goal, ob.obstacles, t0=ob.t
+            )
+            params, feasible = res.params, res.feasible
+        data = np.ascontiguousarray(ob.obstacles.data)
+        flow, target, path_dir = flow_lookahead(
+            np.asarray(ob.position, dtype=np.float64), np.asarray(ob.goal, dtype=np.float64),
+            data, params.array, self.lookahead_m,
+        )
+        n = float(np.linalg.norm(flow))
+        if n > 1e-9 * ob.speed:
+            direction = flow / n
+        elif self._last_dir is not None:
+            direction = self._last_dir  # the flow stalls: keep going as before
+        else:
+            direction = path_dir
+        self._last_dir = direction
+        psi_t = math.atan2(path_dir[1], path_dir[0])
+        theta_t = (
+            math.atan2(-path_dir[2], math.hypot(path_dir[0], path_dir[1]))
+            if self.dims == 3 else 0.0
+        )
+        return Command(
+            direction=direction, target=target, path_psi=psi_t, path_theta=theta_t,
+            mode="track", params=params, feasible=feasible, flow=flow,
+        )
