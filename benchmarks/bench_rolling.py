@@ -1,0 +1,104 @@
+"""Time one planning cycle of the rolling optimiser (SPEC 5) with 5, 20 and 50 known obstacles.
+
+Run: ``.venv/bin/python benchmarks/bench_rolling.py [--grid 3 3 4] [--calls 300]``
+
+Two layouts of the obstacles the planner knows (grown spheres and ellipsoids, radius 2-6 m,
+half of them moving at up to 1 m/s, none containing the vehicle):
+
+- ``sensor``: anywhere in the 60-m sensor range, as a sensor reports them; culling leaves out
+  the ones that cannot matter within the horizon.
+- ``dense``: every obstacle within 30 m, so every one shapes the flow (the worst case).
+
+Each call is a full ``RollingOptimizer.optimize`` (validation, culling, grid, refinement,
+result), warm-started, on one core. Prints the median and p95 in ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from fluidnav.flow import FlowParams
+from fluidnav.obstacles import Obstacle, ObstacleSet, ellipsoid, sphere
+from fluidnav.rolling import RollingConfig, RollingOptimizer
+
+START = np.array([0.0, 0.0, 10.0])
+GOAL = np.array([100.0, 0.0, 10.0])
+
+
+def scene(rng: np.random.Generator, k: int, spread: float) -> ObstacleSet:
+    """``k`` obstacles with centres within ``spread`` m of the start, none containing it."""
+    obs: list[Obstacle] = []
+    while len(obs) < k:
+        direction = rng.normal(size=3)
+        c = START + direction / np.linalg.norm(direction) * spread * rng.uniform() ** (1 / 3)
+        r = float(rng.uniform(2.0, 6.0))
+        if np.linalg.norm(c - START) < r * math.sqrt(3.0) + 2.0:
+            continue
+        vel = tuple(rng.uniform(-0.6, 0.6, 3)) if len(obs) % 2 else (0.0, 0.0, 0.0)
+        if len(obs) % 3 == 0:
+            axes = (r, r * rng.uniform(0.5, 1.0), r * rng.uniform(0.5, 1.0))
+            obs.append(ellipsoid(tuple(c), axes, velocity=vel, orientation=(rng.uniform(), 0, 0)))
+        else:
+            obs.append(sphere(tuple(c), r, velocity=vel))
+    return ObstacleSet.from_obstacles(obs)
+
+
+def bench(k: int, spread: float, calls: int, config: RollingConfig) -> tuple[
+    float, float, float, float
+]:
+    """Median and p95 time (ms), mean candidates and mean obstacles used per call."""
+    rng = np.random.default_rng(k)
+    opt = RollingOptimizer(
+        config, base=FlowParams(speed=1.5), dims=3, r_max=math.radians(15.0),
+        q_max=math.radians(10.0), theta_max=math.radians(30.0),
+    )
+    times, cands, used = [], [], []
+    scenes = [scene(rng, k, spread) for _ in range(max(1, calls // 30))]
+    opt.optimize(START, 0.0, 0.0, GOAL, scenes[0])  # compile / load the cache
+    for j in range(calls):
+        oset = scenes[j % len(scenes)]
+        if j % 30 == 0:
+            opt.reset()
+        t = time.perf_counter()
+        res = opt.optimize(START, 0.0, 0.0, GOAL, oset)
+        times.append(time.perf_counter() - t)
+        cands.append(res.candidates)
+        used.append(res.obstacles_used)
+    ms = np.array(times) * 1e3
+    return (float(np.median(ms)), float(np.percentile(ms, 95)), float(np.mean(cands)),
+            float(np.mean(used)))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", type=int, nargs=3, default=None)
+    ap.add_argument("--refine", type=int, default=None)
+    ap.add_argument("--calls", type=int, default=300)
+    ap.add_argument("--no-cull", action="store_true")
+    ap.add_argument("--margin", type=float, default=None)
+    a = ap.parse_args()
+    kw: dict[str, object] = {}
+    if a.grid:
+        kw["grid"] = tuple(a.grid)
+    if a.refine is not None:
+        kw["refine_iterations"] = a.refine
+    if a.margin is not None:
+        kw["cull_margin_m"] = a.margin
+    if a.no_cull:
+        kw["cull_margin_m"] = None
+    config = RollingConfig(**kw)  # type: ignore[arg-type]
+    print(f"grid {config.grid}, refine {config.refine_iterations}, horizon "
+          f"{config.horizon_steps} x {config.step_s} s, cull margin {config.cull_margin_m}")
+    print(f"{'layout':8} {'K':>3} {'median ms':>10} {'p95 ms':>8} {'cands':>6} {'used':>5}")
+    for layout, spread in (("sensor", 60.0), ("dense", 30.0)):
+        for k in (5, 20, 50):
+            med, p95, nc, nu = bench(k, spread, a.calls, config)
+            print(f"{layout:8} {k:3d} {med:10.3f} {p95:8.3f} {nc:6.1f} {nu:5.1f}")
+
+
+if __name__ == "__main__":
+    main()
