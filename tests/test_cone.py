@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ TOL = CASES["tolerance"]["abs"]
 SETTINGS = settings(deadline=None, max_examples=60, derandomize=True)
 
 
-def _obstacles(centres, velocities, dim=3, ids=None):
+def _obstacles(centres: Any, velocities: Any, dim: int = 3, ids: Any = None) -> ObstacleSet:
     make = sphere if dim == 3 else circle
     obs = [
         make(tuple(c), 1.0, velocity=tuple(v), id=(ids[k] if ids else f"b{k}"))
@@ -220,7 +221,9 @@ def _rot_z(a: float) -> np.ndarray:
 
 @SETTINGS
 @given(vec3, vel3, vec3, vel3, radius_st, vec3, st.floats(-math.pi, math.pi))
-def test_invariant_to_translation_and_horizontal_rotation(pa, va, pb, vb, rad, shift, yaw):
+def test_invariant_to_translation_and_horizontal_rotation(
+    pa: Any, va: Any, pb: Any, vb: Any, rad: float, shift: Any, yaw: float
+) -> None:
     pa, va, pb, vb, shift = map(np.asarray, (pa, va, pb, vb, shift))
     g = cone_geometry(pa, va, pb, vb, rad)
     moved = cone_geometry(pa + shift, va, pb + shift, vb, rad)
@@ -239,7 +242,9 @@ def test_invariant_to_translation_and_horizontal_rotation(pa, va, pb, vb, rad, s
 
 @SETTINGS
 @given(vec3, vel3, vec3, vel3, radius_st)
-def test_edges_keep_speed_and_lie_on_the_cone(pa, va, pb, vb, rad):
+def test_edges_keep_speed_and_lie_on_the_cone(
+    pa: Any, va: Any, pb: Any, vb: Any, rad: float
+) -> None:
     pa, va, pb, vb = map(np.asarray, (pa, va, pb, vb))
     g = cone_geometry(pa, va, pb, vb, rad)
     _finite_except_infeasible(g)
@@ -264,7 +269,9 @@ def test_edges_keep_speed_and_lie_on_the_cone(pa, va, pb, vb, rad):
 
 @SETTINGS
 @given(vec3, vel3, vec3, vel3, radius_st)
-def test_collision_course_matches_the_sampled_relative_line(pa, va, pb, vb, rad):
+def test_collision_course_matches_the_sampled_relative_line(
+    pa: Any, va: Any, pb: Any, vb: Any, rad: float
+) -> None:
     """Fast closed form against an obviously correct slow path: sample the relative line."""
     pa, va, pb, vb = map(np.asarray, (pa, va, pb, vb))
     r = pb - pa
@@ -379,7 +386,9 @@ def _blocker(v_edge: np.ndarray, t: float, vb: np.ndarray) -> np.ndarray:
     return v_edge * t - vb * t
 
 
-def _slow_intrusion(pa, v, centres, vels, radius, skip, omega):
+def _slow_intrusion(
+    pa: Any, v: Any, centres: Any, vels: Any, radius: float, skip: int, omega: float
+) -> float:
     """Sum of beta - alpha over the obstacles that v makes threats, one pair at a time."""
     total = 0.0
     for k, (c, vb) in enumerate(zip(centres, vels, strict=True)):
@@ -420,7 +429,7 @@ def test_edge_into_another_cone_is_rejected() -> None:
 def test_desired_velocity_checks_the_flow_proposal() -> None:
     pa, va = np.zeros(3), np.array([1.5, 0, 0])
     obs = _obstacles([[20.0, 1.0, 0.0]], [[-1.0, 0, 0]])
-    kw = dict(config=CFG, omega_max=0.2, speed=1.5)
+    kw: dict[str, Any] = dict(config=CFG, omega_max=0.2, speed=1.5)
     # the current heading is on course, the proposal (30 deg to starboard) is clear
     clear = 1.5 * np.array([math.cos(0.5), math.sin(0.5), 0.0])
     assert assess(pa, va, obs, [2.0], **kw) is not None
@@ -460,7 +469,9 @@ def test_assess_in_2d() -> None:
     st.tuples(st.floats(0.5, 2.0), st.floats(-math.pi, math.pi), st.floats(-0.5, 0.5)),
     vec3,
 )
-def test_assess_leaves_the_urgent_cone_and_is_translation_invariant(obstacles, own, shift):
+def test_assess_leaves_the_urgent_cone_and_is_translation_invariant(
+    obstacles: Any, own: Any, shift: Any
+) -> None:
     spd, psi, theta = own
     va = spd * np.array([math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
                          -math.sin(theta)])
@@ -492,7 +503,7 @@ def test_assess_leaves_the_urgent_cone_and_is_translation_invariant(obstacles, o
 
 def test_assess_validates_its_inputs() -> None:
     obs = _obstacles([[20, 0, 0]], [[-0.5, 0, 0]])
-    kw = dict(config=CFG, omega_max=0.2, speed=1.5)
+    kw: dict[str, Any] = dict(config=CFG, omega_max=0.2, speed=1.5)
     with pytest.raises(PlannerError, match=r"^radii: must have shape \(1,\), got \(2,\)$"):
         assess([0, 0, 0], [1.5, 0, 0], obs, [1.0, 2.0], **kw)
     with pytest.raises(PlannerError, match=r"^radii: must be finite and >= 0, got \[-1.0\]$"):

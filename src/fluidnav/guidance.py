@@ -1,1 +1,231 @@
-"""Line-of-sight guidance (SPEC 8)."""
+"""Line-of-sight guidance (SPEC 8; paper P 23-24).
+
+Towards a target ``T`` on a path with angles ``psi_T`` (heading of the path) and ``theta_T``
+(its climb angle, positive upwards, i.e. towards ``-z``), with look-ahead distances
+``Delta_h`` and ``Delta_v``:
+
+    e_y     = -(x - x_T) sin(psi_T) + (y - y_T) cos(psi_T)
+    psi_d   = psi_T + atan(-e_y / Delta_h)
+    e_z     = (x - x_T) sin(theta_T) cos(psi_T) + (y - y_T) sin(theta_T) sin(psi_T)
+              + (z - z_T) cos(theta_T)
+    theta_d = theta_T + atan(e_z / Delta_v)
+
+``e_y > 0`` means the vehicle is to starboard of the path (it then steers to port); ``e_z > 0``
+means it is below the path (it then pitches nose-up). The paper's ``arcsin(-e/sqrt(Delta^2 +
+e^2))`` is the same angle as ``atan(-e/Delta)``.
+
+Every function broadcasts over leading axes of the points (coordinate on the last axis) and
+over the angles; single points give NumPy float scalars (which are Python floats).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import PlannerError
+from .geometry import FloatArray
+
+__all__ = [
+    "wrap_angle",
+    "path_angles",
+    "path_heading",
+    "los_angles",
+    "los_to_point",
+    "los_angles_2d",
+    "los_to_point_2d",
+]
+
+Angle = Any  # a float (NumPy scalar) for one point, an ndarray for many
+
+
+def _points(name: str, value: ArrayLike, dim: int) -> FloatArray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != dim:
+        raise PlannerError(f"{name}: last axis must have length {dim}, got shape {arr.shape}")
+    return arr
+
+
+def _look_ahead(name: str, value: float) -> float:
+    v = float(value)
+    if not (math.isfinite(v) and v > 0.0):
+        raise PlannerError(f"{name}: must be finite and > 0, got {value}")
+    return v
+
+
+def _out(x: Any) -> Angle:
+    a = np.asarray(x, dtype=np.float64)
+    return a[()] if a.ndim == 0 else a
+
+
+def wrap_angle(a: ArrayLike) -> Angle:
+    """Wrap angles into ``(-pi, pi]``.
+
+    Parameters
+    ----------
+    a : float or array_like
+        Angles (rad).
+
+    Returns
+    -------
+    float or ndarray
+
+    Examples
+    --------
+    >>> float(wrap_angle(3 * np.pi / 2)), float(wrap_angle(-np.pi))
+    (-1.5707963267948966, 3.141592653589793)
+    """
+    return _out(math.pi - np.remainder(math.pi - np.asarray(a, dtype=np.float64), 2.0 * math.pi))
+
+
+def path_angles(p_from: ArrayLike, p_to: ArrayLike) -> tuple[Angle, Angle]:
+    """Heading and climb angle of the segment ``p_from -> p_to`` (3-D, NED).
+
+    ``psi_T = atan2(dy, dx)``, ``theta_T = atan2(-dz, hypot(dx, dy))``. A zero-length segment
+    gives ``(0, 0)`` (north, level).
+
+    Parameters
+    ----------
+    p_from, p_to : array_like, (..., 3)
+
+    Returns
+    -------
+    psi_T, theta_T : float or ndarray
+
+    Examples
+    --------
+    >>> psi, theta = path_angles([0, 0, 10], [10, 10, 10 - 10 * np.sqrt(2)])
+    >>> round(float(np.degrees(psi)), 9), round(float(np.degrees(theta)), 9)
+    (45.0, 45.0)
+    """
+    d = _points("p_to", p_to, 3) - _points("p_from", p_from, 3)
+    psi = np.arctan2(d[..., 1], d[..., 0])
+    theta = np.arctan2(-d[..., 2], np.hypot(d[..., 0], d[..., 1]))
+    return _out(psi), _out(theta)
+
+
+def path_heading(p_from: ArrayLike, p_to: ArrayLike) -> Angle:
+    """Heading ``atan2(dy, dx)`` of the segment ``p_from -> p_to`` (2-D or 3-D points).
+
+    Examples
+    --------
+    >>> round(float(np.degrees(path_heading([0, 0], [0, 5]))), 9)
+    90.0
+    """
+    a = np.asarray(p_from, dtype=np.float64)
+    b = np.asarray(p_to, dtype=np.float64)
+    if a.ndim == 0 or a.shape[-1] not in (2, 3):
+        raise PlannerError(f"p_from: last axis must have length 2 or 3, got shape {a.shape}")
+    d = _points("p_to", b, a.shape[-1]) - a
+    return _out(np.arctan2(d[..., 1], d[..., 0]))
+
+
+def los_angles(
+    position: ArrayLike,
+    target: ArrayLike,
+    psi_t: ArrayLike,
+    theta_t: ArrayLike,
+    delta_h: float,
+    delta_v: float,
+) -> tuple[Angle, Angle]:
+    """Desired heading and pitch by line of sight to a path through ``target`` (SPEC 8).
+
+    Parameters
+    ----------
+    position, target : array_like, (..., 3)
+        Vehicle and target positions (m, NED).
+    psi_t, theta_t : float or array_like
+        Path heading and climb angle (rad).
+    delta_h, delta_v : float
+        Horizontal and vertical look-ahead distances (m, > 0).
+
+    Returns
+    -------
+    psi_d, theta_d : float or ndarray
+        ``psi_d`` wrapped into ``(-pi, pi]``.
+
+    Examples
+    --------
+    A vehicle 5 m to starboard of a northbound level path steers 45 degrees to port:
+
+    >>> psi_d, theta_d = los_angles([0, 5, 0], [10, 0, 0], 0.0, 0.0, 5.0, 5.0)
+    >>> round(float(np.degrees(psi_d)), 9), float(theta_d)
+    (-45.0, 0.0)
+    """
+    dh = _look_ahead("delta_h", delta_h)
+    dv = _look_ahead("delta_v", delta_v)
+    d = _points("position", position, 3) - _points("target", target, 3)
+    psi_t = np.asarray(psi_t, dtype=np.float64)
+    theta_t = np.asarray(theta_t, dtype=np.float64)
+    sp, cp = np.sin(psi_t), np.cos(psi_t)
+    st, ct = np.sin(theta_t), np.cos(theta_t)
+    e_y = -d[..., 0] * sp + d[..., 1] * cp
+    e_z = d[..., 0] * st * cp + d[..., 1] * st * sp + d[..., 2] * ct
+    psi_d = wrap_angle(psi_t + np.arctan(-e_y / dh))
+    theta_d = theta_t + np.arctan(e_z / dv)
+    return psi_d, _out(theta_d)
+
+
+def los_to_point(
+    position: ArrayLike, target: ArrayLike, delta_h: float, delta_v: float
+) -> tuple[Angle, Angle]:
+    """Line of sight with the path taken along ``position -> target``: the bearing to it.
+
+    The cross-track errors are then zero, so this returns :func:`path_angles` of the line
+    (``(0, 0)`` when the vehicle is at the target); ``delta_h``, ``delta_v`` are validated for
+    symmetry with :func:`los_angles`.
+
+    Examples
+    --------
+    >>> psi_d, theta_d = los_to_point([0, 0, 10], [0, 10, 0], 5.0, 5.0)
+    >>> round(float(np.degrees(psi_d)), 9), round(float(np.degrees(theta_d)), 9)
+    (90.0, 45.0)
+    """
+    _look_ahead("delta_h", delta_h)
+    _look_ahead("delta_v", delta_v)
+    return path_angles(position, target)
+
+
+def los_angles_2d(
+    position: ArrayLike, target: ArrayLike, psi_t: ArrayLike, delta_h: float
+) -> Angle:
+    """Desired heading by line of sight in the plane (the ``e_y`` half of SPEC 8).
+
+    Parameters
+    ----------
+    position, target : array_like, (..., 2)
+    psi_t : float or array_like
+        Path heading (rad).
+    delta_h : float
+        Look-ahead distance (m, > 0).
+
+    Returns
+    -------
+    psi_d : float or ndarray
+
+    Examples
+    --------
+    >>> round(float(np.degrees(los_angles_2d([0, -5], [10, 0], 0.0, 5.0))), 9)
+    45.0
+    """
+    dh = _look_ahead("delta_h", delta_h)
+    d = _points("position", position, 2) - _points("target", target, 2)
+    psi_t = np.asarray(psi_t, dtype=np.float64)
+    e_y = -d[..., 0] * np.sin(psi_t) + d[..., 1] * np.cos(psi_t)
+    return wrap_angle(psi_t + np.arctan(-e_y / dh))
+
+
+def los_to_point_2d(position: ArrayLike, target: ArrayLike, delta_h: float) -> Angle:
+    """Bearing from ``position`` to ``target`` in the plane (0 at the target).
+
+    Examples
+    --------
+    >>> round(float(np.degrees(los_to_point_2d([0, 0], [-1, -1], 5.0))), 9)
+    -135.0
+    """
+    _look_ahead("delta_h", delta_h)
+    d = _points("target", target, 2) - _points("position", position, 2)
+    return _out(np.arctan2(d[..., 1], d[..., 0]))
