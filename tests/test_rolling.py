@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fluidnav.errors import PlannerError
@@ -148,6 +148,9 @@ candidates_3d = st.lists(
 
 @SETTINGS
 @given(scenes(), candidates_3d, st.floats(-0.3, 0.3), st.floats(-0.2, 0.2))
+# found by Hypothesis: the plain Euler step enters the sphere where the point model guards it
+@example(ObstacleSet.from_obstacles([sphere((8.0, 0.0, 9.0), 2.0)]), [(0.25, 0.125, 0.0)],
+         0.0, 0.0)
 def test_flow_prediction_matches_point_model(
     oset: ObstacleSet, cands: list[tuple[float, float, float]], heading: float, pitch: float
 ) -> None:
@@ -155,6 +158,7 @@ def test_flow_prediction_matches_point_model(
     for i, (rho0, sigma0, theta) in enumerate(cands):
         params = BASE.replace(rho0=rho0, sigma0=sigma0, theta=theta)
         ref = integrate_point_model(START, GOAL, oset, params, dt=1.0, tol=1e-9, max_steps=10)
+        assert ref.steps == 10
         np.testing.assert_allclose(s.paths[i], ref.positions, rtol=0, atol=1e-9)
         cost, viol = slow_score(ref.positions, oset, heading=heading, pitch=pitch, goal=GOAL,
                                 dt=1.0)

@@ -11,7 +11,9 @@ Prediction
     ``P_{j+1} = P_j + step_s * U * ubar(P_j) / ||ubar(P_j)||`` with the obstacle centres at
     ``t0 + j * step_s`` (``prediction="cruise"``, the default): the vehicle flies the flow's
     direction at its constant cruise speed ``U = base.speed``. ``prediction="flow"`` is the
-    point model of SPEC 4 as written, ``P_{j+1} = P_j + step_s * ubar(P_j)``. Cruise is the
+    point model of SPEC 4, ``P_{j+1} = P_j + step_s * ubar(P_j)``, with its guarded step
+    (:func:`fluidnav.flow.point_step_into`: sub-steps where a plain step would enter an
+    envelope), the same path as :func:`fluidnav.flow.integrate_point_model`. Cruise is the
     default because with the point model the cost cannot tell a stall from progress: for any
     straight prediction ``length + ||P_N - G||`` equals ``||P_0 - G||`` whatever the speed, so
     the optimiser prefers candidates that slow down in front of an obstacle (the largest
@@ -27,7 +29,9 @@ Feasibility
 Violation
     The sum over the steps of every excess: turn, pitch-rate and pitch excess in radians,
     depth excess in metres, and ``10 * (1 - Gamma_k)`` for each envelope entered (entering an
-    envelope outweighs turning too fast). Feasible means a violation of exactly 0.
+    envelope outweighs turning too fast); in cruise mode also 1 for each step where the flow
+    vanishes short of the goal (the vehicle cannot stand still). Feasible means a violation of
+    exactly 0.
 Cost
     Predicted path length + ``||P_N - G||`` + ``smoothness_weight * sum(|dpsi| + |dtheta|)``.
 
@@ -46,13 +50,20 @@ feasible, the one of least violation (flagged).
 Obstacles far from the horizon
 ------------------------------
 An obstacle whose bounding sphere stays farther than ``horizon_steps * step_s * U +
-cull_margin_m`` from the vehicle over the whole horizon is left out of the predicted flow (the
-O(K^2) weights and the O(K) modulation dominate the cost). This changes the flow a little: the
-weight of an obstacle relative to a nearer one is about ``(Gamma_near - 1) / (Gamma_far - 1)``,
-small when something is near; when nothing is near, every candidate flies nearly straight and
-the choice hardly matters. It never changes feasibility: a cruise prediction cannot leave the
-ball of radius ``N * step_s * U``, and a ``flow`` prediction that does leave the culling ball is
-checked against every obstacle from then on. ``cull_margin_m=None`` keeps every obstacle.
+cull_margin_m`` from the vehicle over the whole horizon is left out of the predicted flow: the
+flow costs O(K^2) for the weights and O(K) transcendental functions for the modulation at every
+step of every candidate. Such an obstacle cannot be entered within the horizon, but IFDS
+weights fall off slowly (an obstacle's weight relative to a nearer one is about
+``(Gamma_near - 1) / (Gamma_far - 1)``, and with ``f -> e`` far away a large ``rho0`` still
+repels at 40 m), so leaving it out moves the predicted path a little. Measured over 150 random
+scenes with 20 obstacles in a 60-m sensor range and one blocking the way: with the default
+margin of 20 m the chosen prediction moved by at most 0.19 m at the end of the 15-m horizon
+(p95 0.09 m), 3 % of the candidates changed feasibility and in 1 scene the chosen candidate was
+infeasible under the full flow; with 30 m: 0.07 m, 1 %, none, at 1.7 times the obstacles
+shaped the flow. The Gamma check itself stays exact for the path predicted: a cruise prediction
+cannot leave the ball of radius ``N * step_s * U``, and a ``flow`` prediction that does leave
+the culling ball is checked against every obstacle from then on. ``cull_margin_m=None`` keeps
+every obstacle.
 """
 
 from __future__ import annotations
@@ -67,7 +78,16 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .errors import PlannerError
-from .flow import P_RHO0, P_SIGMA0, P_TAU, P_THETA, P_U, FlowParams, ubar_point_into
+from .flow import (
+    P_RHO0,
+    P_SIGMA0,
+    P_TAU,
+    P_THETA,
+    P_U,
+    FlowParams,
+    point_step_into,
+    ubar_point_into,
+)
 from .geometry import FloatArray, _apow
 from .obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, NCOL, Obstacle, ObstacleSet
 
@@ -281,11 +301,18 @@ def _evaluate_batch(
                 for i in range(d):
                     paths[c, j + 1, i] = goal[i]
                 continue
-            ubar_point_into(pos, goal, obs_t[j], prm, v)
+            if cruise:
+                ubar_point_into(pos, goal, obs_t[j], prm, v)
+                for i in range(d):
+                    v[i] *= dt
+            else:
+                # the point model's own (guarded) step, exactly as integrate_point_model
+                point_step_into(pos, goal, obs_t[j], prm, dt, v)
+                for i in range(d):
+                    v[i] -= pos[i]
             ln = 0.0
             dg = 0.0
             for i in range(d):
-                v[i] *= dt
                 ln += v[i] * v[i]
                 dg += (goal[i] - pos[i]) ** 2
             ln = math.sqrt(ln)
@@ -294,6 +321,8 @@ def _evaluate_batch(
                 for i in range(d):
                     v[i] *= speed * dt / ln
                 ln = speed * dt
+            elif cruise and dg > 0.0:
+                vio += 1.0  # no direction to fly: a cruising vehicle cannot stand still
             if ln >= dg:
                 # the goal is reached within this step: the prediction ends there
                 for i in range(d):
