@@ -37,7 +37,7 @@ def _read_csv(path: Path, columns: tuple[str, ...]) -> list[list[str]]:
     except (OSError, UnicodeDecodeError) as exc:
         raise OutputError(f"{path}: cannot be read ({exc.__class__.__name__})") from None
     rows = list(csv.reader(text.splitlines()))
-    if not rows:
+    if not any(rows):
         raise OutputError(f"{path}: empty file, expected a header {','.join(columns)}")
     if tuple(c.strip() for c in rows[0]) != columns:
         got = ",".join(rows[0])[:120]
