@@ -211,23 +211,30 @@ def _num(v: float) -> str:
 
 
 def _show(v: Any, limit: int = 60) -> str:
-    """A value as the user wrote it, short."""
-    if v is None:
-        s = "null"
-    elif isinstance(v, bool):
-        s = "true" if v else "false"
-    elif isinstance(v, int):
-        s = str(v) if abs(v) < 10**30 else f"{str(v)[:12]}... ({len(str(v))} digits)"
-    elif isinstance(v, float):
-        s = repr(v)
-    elif isinstance(v, str):
-        s = repr(v)
-    else:
-        try:
-            s = json.dumps(v, default=repr, allow_nan=True)
-        except (TypeError, ValueError, RecursionError):
-            s = repr(v)
-    s = _one_line(s)
+    """A value as the user wrote it, short (numbers without a needless ``.0``)."""
+
+    def text(x: Any, depth: int = 0) -> str:
+        if depth > 5:
+            return "..."
+        if x is None:
+            return "null"
+        if isinstance(x, bool):
+            return "true" if x else "false"
+        if isinstance(x, int):
+            return str(x) if abs(x) < 10**30 else f"{str(x)[:12]}... ({len(str(x))} digits)"
+        if isinstance(x, float):
+            return _num(x)
+        if isinstance(x, str):
+            return repr(x[:limit])
+        if isinstance(x, list | tuple):
+            return "[" + ", ".join(text(y, depth + 1) for y in x[:20]) + "]"
+        if isinstance(x, dict):
+            items = list(x.items())[:20]
+            return "{" + ", ".join(f"{text(k, depth + 1)}: {text(w, depth + 1)}"
+                                   for k, w in items) + "}"
+        return repr(x)[:limit]
+
+    s = _one_line(text(v))
     return s if len(s) <= limit else s[: limit - 3] + "..."
 
 
