@@ -285,7 +285,7 @@ def test_far_rows_are_checked_only_outside_the_reach() -> None:
         cost, viol = np.empty(1), np.empty(1)
         _evaluate_batch(START, 0.0, 0.0, GOAL, data, 0, reach, BASE.array,
                         np.array([[1.0, 1.0, 0.0]]), 1.0, R_MAX, Q_MAX, THETA_MAX, -np.inf,
-                        np.inf, 1.0, True, paths, cost, viol)
+                        np.inf, 1.0, True, False, np.inf, paths, cost, viol)
         np.testing.assert_allclose(paths[0, :, 0], 1.5 * np.arange(11))  # straight through
         return float(viol[0])
 
@@ -318,9 +318,15 @@ def test_chosen_is_the_best_evaluated(oset: ObstacleSet, heading: float,
     # the bookkeeping agrees with a fresh evaluation (exact when nothing was culled)
     if res.obstacles_used == len(oset):
         s = scores(res.evaluated, oset, heading=heading)
-        np.testing.assert_allclose(s.cost, res.costs, rtol=1e-12)
-        np.testing.assert_allclose(s.violation, res.violations, rtol=1e-12, atol=1e-15)
+        done = np.isfinite(res.costs)
+        np.testing.assert_allclose(s.cost[done], res.costs[done], rtol=1e-12)
+        np.testing.assert_allclose(s.violation[done], res.violations[done], rtol=1e-12,
+                                   atol=1e-15)
         np.testing.assert_allclose(s.paths[chosen[0]], res.predicted, rtol=1e-12)
+        # an abandoned candidate could not have been chosen
+        assert res.feasible or done.all()
+        assert np.all(~s.feasible[~done] | (s.cost[~done] >= res.cost * (1 - 1e-9)))
+        assert np.all(np.isinf(res.violations[~done]))
     # and every candidate lies within the bounds
     c = opt.config
     assert np.all((res.evaluated[:, 0] >= c.rho0_bounds[0])
@@ -328,6 +334,33 @@ def test_chosen_is_the_best_evaluated(oset: ObstacleSet, heading: float,
     assert np.all((res.evaluated[:, 1] >= c.sigma0_bounds[0])
                   & (res.evaluated[:, 1] <= c.sigma0_bounds[1]))
     assert np.all((res.evaluated[:, 2] > -math.pi) & (res.evaluated[:, 2] <= math.pi))
+
+
+@SETTINGS
+@given(scenes(max_obstacles=4), st.floats(-math.pi, math.pi), st.floats(0.0, 3.0))
+def test_pruning_does_not_change_the_answer(oset: ObstacleSet, heading: float,
+                                            w_s: float) -> None:
+    fast = optimizer(smoothness_weight=w_s).optimize(START, heading, 0.0, GOAL, oset)
+    full = optimizer(smoothness_weight=w_s, prune=False).optimize(START, heading, 0.0, GOAL,
+                                                                  oset)
+    assert fast.params == full.params
+    assert (fast.cost, fast.feasible, fast.violation) == (full.cost, full.feasible,
+                                                          full.violation)
+    np.testing.assert_array_equal(fast.predicted, full.predicted)
+    np.testing.assert_array_equal(fast.evaluated, full.evaluated)
+    done = np.isfinite(fast.costs)
+    np.testing.assert_array_equal(fast.costs[done], full.costs[done])
+    assert np.all(np.isfinite(full.costs))
+
+
+def test_pruning_abandons_most_candidates_here() -> None:
+    oset = ObstacleSet.from_obstacles([sphere((20.0, 1.0, 11.0), 5.0),
+                                       sphere((30.0, -8.0, 10.0), 4.0)])
+    opt = optimizer()
+    opt.optimize(START, 0.0, 0.0, GOAL, oset)
+    res = opt.optimize(START, 0.0, 0.0, GOAL, oset)  # warm: the answer is known at once
+    assert res.feasible
+    assert np.mean(np.isinf(res.costs)) > 0.5
 
 
 def test_refinement_improves_on_the_grid() -> None:
