@@ -563,7 +563,9 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
 
     Behind the path, in grey, the obstacles cut by the vertical section that follows the
     vehicle's track, each where it was when the vehicle passed (so a moving obstacle appears
-    where the vehicle met it). Depth limits are dashed.
+    where the vehicle met it), and dashed the planning envelopes it cuts (an obstacle passed
+    beside within the safety distance shows only as its dashed outline). Depth limits are
+    dashed black; the sea surface is the blue line at 0.
 
     Parameters
     ----------
@@ -576,7 +578,8 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
     Returns
     -------
     dict
-        ``path`` (LineCollection), ``section`` (QuadContourSet or None), ``limits`` (list of
+        ``path`` (LineCollection), ``section`` (the obstacles cut, a filled QuadContourSet, or
+        None), ``planning`` (the planning envelopes cut, dashed, or None), ``limits`` (list of
         Line2D).
     """
     from matplotlib.collections import LineCollection
@@ -600,12 +603,21 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
                               colors=[OBSTACLE_COLOR], alpha=0.45, zorder=1)
         ax.contour(s[idx], depth, gam, levels=[1.0], colors=[OBSTACLE_COLOR], linewidths=0.8,
                    zorder=1)
+    grow = _grow_distance(result)
+    planning = None
+    if grow > 0:
+        gam_p = _section_gamma([o.grown(grow) for o in sc.obstacles], result.position[idx, 0],
+                               result.position[idx, 1], result.t[idx], depth)
+        if gam_p is not None and np.any(gam_p < 1.0):
+            planning = ax.contour(s[idx], depth, gam_p, levels=[1.0], colors=[OBSTACLE_COLOR],
+                                  linewidths=0.8, linestyles="--", zorder=1)
     pts = np.stack([s, z], axis=-1)
     segs, colors = _mode_segments(pts, np.asarray(result.mode))
     path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4)
     ax.add_collection(path)
     ax.plot([0.0], [sc.start[2]], "o", color="k", ms=5, zorder=6)
-    ax.plot([s[-1]], [sc.goal[2]], "*", color="gold", mec="k", ms=11, zorder=6)
+    if result.status == "reached":
+        ax.plot([s[-1]], [sc.goal[2]], "*", color="gold", mec="k", ms=11, zorder=6)
     limits = []
     if sc.depth_limits_m is not None:
         for zl in sc.depth_limits_m:
@@ -616,6 +628,7 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
     surface.set_gid("sea-surface")
     ax.ignore_existing_data_limits = True  # the section grid is larger than the view
     ax.update_datalim([(0.0, float(z.min()) - 3.0), (total, float(z.max()) + 3.0)])
+    ax.use_sticky_edges = False  # contour sets would pin the limits to the section grid
     ax.margins(x=0.02, y=0.0)
     ax.autoscale_view()
     ax.invert_yaxis()
@@ -624,7 +637,7 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
     ax.set_ylabel("depth z (m)")
     ax.set_title("depth profile (vertical section along the track)", fontsize=9)
     ax.grid(True, lw=0.3, alpha=0.5)
-    return {"path": path, "section": section, "limits": limits}
+    return {"path": path, "section": section, "planning": planning, "limits": limits}
 
 
 # -- the time series ------------------------------------------------------------------------
@@ -743,7 +756,7 @@ def plot_episode(result: EpisodeResult, *, fig: Any = None) -> Any:
         fig = Figure(figsize=(17.0, 10.0) if three else (14.0, 7.5))
     times = closest_approach_times(result)
     if three:
-        outer = fig.add_gridspec(1, 2, width_ratios=[2.15, 0.85], left=0.03, right=0.985,
+        outer = fig.add_gridspec(1, 2, width_ratios=[2.15, 0.85], left=0.045, right=0.985,
                                  bottom=0.06, top=0.9, wspace=0.12)
         geo = outer[0].subgridspec(2, 2, height_ratios=[3.0, 1.25], hspace=0.22, wspace=0.1)
         right = outer[1].subgridspec(5, 1, hspace=0.12)
