@@ -688,3 +688,10 @@ def test_png_render_of_the_figure_is_not_blank(run2: EpisodeResult) -> None:
     canvas.draw()
     rgb = np.asarray(canvas.buffer_rgba())[..., :3]
     assert (rgb < 250).mean() > 0.05  # something drawn, not an empty canvas
+
+
+def test_field_default_plane_is_horizontal_through_the_start() -> None:
+    sc = scene_3d(start=(0.0, 0.0, 12.5))
+    assert fld.default_plane(sc) == fld.Plane(2, 12.5)
+    assert fld.field_grid(sc, resolution=20)["plane"] == fld.Plane(2, 12.5)
+    assert fld.field_grid(scene_2d(), resolution=20)["plane"] == fld.Plane(2, 0.0)

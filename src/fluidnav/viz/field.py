@@ -31,7 +31,10 @@ from .plots import MOVING_COLOR, OBSTACLE_COLOR, _agg, obstacle_centers, obstacl
 if TYPE_CHECKING:  # pragma: no cover
     from ..sim.config import Scenario
 
-__all__ = ["Plane", "parse_plane", "flow_params", "field_grid", "plot_field", "save_field_png"]
+__all__ = [
+    "Plane", "default_plane", "parse_plane", "flow_params", "field_grid", "plot_field",
+    "save_field_png",
+]
 
 _PLANE = re.compile(r"^\s*([xyzXYZ])\s*=\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*$")
 _AXIS = {"x": 0, "y": 1, "z": 2}
@@ -64,6 +67,11 @@ class Plane:
     def label(self) -> str:
         """``z=10`` and the like."""
         return f"{'xyz'[self.axis]}={self.value:g}"
+
+
+def default_plane(scenario: Scenario) -> Plane:
+    """The horizontal plane through the start (a 2-D scene's own plane)."""
+    return Plane(2, float(scenario.start[2]) if scenario.dims == 3 else 0.0)
 
 
 def parse_plane(plane: str | Plane) -> Plane:
@@ -127,7 +135,7 @@ def _extent(scenario: Scenario, plane: Plane, time_s: float, grow: float) -> tup
 
 
 def field_grid(
-    scenario: Scenario, plane: str | Plane = "z=0", *, time_s: float = 0.0,
+    scenario: Scenario, plane: str | Plane | None = None, *, time_s: float = 0.0,
     resolution: int = 160,
 ) -> dict[str, Any]:
     """The flow on an even grid in a plane: what :func:`plot_field` draws.
@@ -135,8 +143,9 @@ def field_grid(
     Parameters
     ----------
     scenario : Scenario
-    plane : str or Plane
-        ``x=<m>``, ``y=<m>`` or ``z=<m>`` (2-D scenes: their plane).
+    plane : str or Plane, optional
+        ``x=<m>``, ``y=<m>`` or ``z=<m>`` (2-D scenes: their plane); default
+        :func:`default_plane`, the horizontal plane through the start.
     time_s : float
         When (s): obstacles that exist then, where they are then.
     resolution : int
@@ -154,7 +163,7 @@ def field_grid(
         raise ScenarioError(f"resolution: must be a whole number >= 8, got {resolution!r}")
     if not math.isfinite(float(time_s)):
         raise ScenarioError(f"time_s: must be finite, got {time_s}")
-    pl = parse_plane(plane)
+    pl = default_plane(scenario) if plane is None else parse_plane(plane)
     if scenario.dims == 2:
         if pl.axis != 2:
             raise ScenarioError(
@@ -187,7 +196,7 @@ def field_grid(
 
 
 def plot_field(
-    scenario: Scenario, plane: str | Plane = "z=0", *, time_s: float = 0.0, ax: Any = None,
+    scenario: Scenario, plane: str | Plane | None = None, *, time_s: float = 0.0, ax: Any = None,
     resolution: int = 160, density: float = 1.6, colorbar: bool = True,
 ) -> Any:
     """Streamlines of the interfered flow in a plane, with the obstacle sections.
@@ -195,8 +204,9 @@ def plot_field(
     Parameters
     ----------
     scenario : Scenario
-    plane : str or Plane
-        ``x=<m>``, ``y=<m>`` or ``z=<m>``; a 2-D scene is drawn whole.
+    plane : str or Plane, optional
+        ``x=<m>``, ``y=<m>`` or ``z=<m>``; default: the horizontal plane through the start.
+        A 2-D scene is drawn whole.
     time_s : float
         When (s): obstacles that exist then, moved to where they are then.
     ax : matplotlib.axes.Axes, optional
@@ -252,7 +262,9 @@ def plot_field(
                           linewidths=0.9, linestyles="--", zorder=4)
         dash.set_gid(GID_PLANNING)
         c = obstacle_centers(o, [time_s])[0]
-        if scenario.dims == 2 or abs(c[pl.axis] - pl.value) < o.bounding_radius:
+        cell = float(h[1] - h[0])
+        width = math.sqrt(float(np.count_nonzero(g_true < 1.0))) * cell
+        if width >= 0.05 * float(max(h[-1] - h[0], v[-1] - v[0])):  # room for the name
             ax.text(c[ih], c[iv], names[k], ha="center", va="center", fontsize=7, zorder=6,
                     clip_on=True)
         vel = o.velocity_at(time_s)
@@ -309,7 +321,7 @@ def _mark(ax: Any, scenario: Scenario, pl: Plane) -> None:
 
 
 def save_field_png(
-    scenario: Scenario, plane: str | Plane = "z=0", *, time_s: float = 0.0,
+    scenario: Scenario, plane: str | Plane | None = None, *, time_s: float = 0.0,
     path: str | Path = "field.png", resolution: int = 160, dpi: int = 120,
 ) -> Path:
     """Draw :func:`plot_field` into a new figure and write it as a PNG (Agg backend).
@@ -317,7 +329,8 @@ def save_field_png(
     Parameters
     ----------
     scenario : Scenario
-    plane : str or Plane
+    plane : str or Plane, optional
+        Default: the horizontal plane through the start.
     time_s : float
     path : str or Path
         The file to write.
@@ -329,7 +342,7 @@ def save_field_png(
     Path
         ``path``.
     """
-    pl = parse_plane(plane)
+    pl = default_plane(scenario) if plane is None else parse_plane(plane)
     _agg()
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
