@@ -517,8 +517,10 @@ def test_plot_field_2d_and_its_plane() -> None:
     ax = fld.plot_field(sc, "z=0", resolution=50, density=0.5)
     assert [c.get_gid() for c in ax.collections].count("streamlines") == 1
     assert [c.get_gid() for c in ax.collections].count(fld.GID_ENVELOPE) == 3
-    with pytest.raises(ScenarioError, match="a 2-D scene has only its own plane"):
-        fld.plot_field(sc, "x=3")
+    # a 2-D scene is drawn whole whatever plane is asked for (the CLI documents this)
+    assert fld.field_grid(sc, "x=3", resolution=20)["plane"] == fld.Plane(2, 0.0)
+    with pytest.raises(ScenarioError, match="expected x=<m>"):
+        fld.plot_field(sc, "q=3")
 
 
 def test_save_field_png(tmp_path: Path) -> None:

@@ -9,7 +9,8 @@ solid and filled, its planning envelope dashed.
 
 Planes: ``z=<m>`` (horizontal, at that depth: east right, north up), ``x=<m>`` (vertical, at
 that north: east right, depth down), ``y=<m>`` (vertical, at that east: north right, depth
-down). A 2-D scene has only its own plane (``z=...`` is accepted and its value ignored).
+down). A 2-D scene has only its own plane: it is drawn whole, whatever plane is given (the plane
+string is still checked).
 """
 
 from __future__ import annotations
@@ -165,10 +166,7 @@ def field_grid(
         raise ScenarioError(f"time_s: must be finite, got {time_s}")
     pl = default_plane(scenario) if plane is None else parse_plane(plane)
     if scenario.dims == 2:
-        if pl.axis != 2:
-            raise ScenarioError(
-                f"plane: a 2-D scene has only its own plane (z=...), got {pl.label!r}")
-        pl = Plane(2, 0.0)
+        pl = Plane(2, 0.0)  # a 2-D scene has only its own plane: any plane given is ignored
     grow = float(scenario.vehicle.radius_m + scenario.planner.safety_margin_m)
     lo, hi = _extent(scenario, pl, time_s, grow)
     ih, iv = pl.horizontal, pl.vertical
