@@ -62,14 +62,15 @@ step of every candidate. Such an obstacle cannot be entered within the horizon, 
 weights fall off slowly (an obstacle's weight relative to a nearer one is about
 ``(Gamma_near - 1) / (Gamma_far - 1)``, and with ``f -> e`` far away a large ``rho0`` still
 repels at 40 m), so leaving it out moves the predicted path a little. Measured over 150 random
-scenes with 20 obstacles in a 60-m sensor range and one blocking the way: with the default
-margin of 20 m the chosen prediction moved by at most 0.19 m at the end of the 15-m horizon
-(p95 0.09 m), 3 % of the candidates changed feasibility and in 1 scene the chosen candidate was
-infeasible under the full flow; with 30 m: 0.07 m, 1 %, none, at 1.7 times the obstacles
-shaped the flow. The Gamma check itself stays exact for the path predicted: a cruise prediction
-cannot leave the ball of radius ``N * step_s * U``, and a ``flow`` prediction that does leave
-the culling ball is checked against every obstacle from then on. ``cull_margin_m=None`` keeps
-every obstacle.
+scenes with 20 obstacles in a 60-m sensor range and one blocking the way (default grid): with
+the default margin of 30 m (13 of the 20 obstacles kept) the chosen prediction moved by at
+most 0.08 m at the end of the 15-m horizon (p95 0.04 m), 1 % of the fully scored candidates
+changed feasibility and the chosen one was always feasible under the full flow; with 20 m (8
+kept): 0.22 m, 2 %, and in 2 scenes the chosen candidate was infeasible under the full flow.
+With pruning (above) culling saves little with 20 obstacles and halves the time with 50. The
+Gamma check itself stays exact for the path predicted: a cruise prediction cannot leave the
+ball of radius ``N * step_s * U``, and a ``flow`` prediction that does leave the culling ball
+is checked against every obstacle from then on. ``cull_margin_m=None`` keeps every obstacle.
 """
 
 from __future__ import annotations
@@ -137,8 +138,9 @@ class RollingConfig:
         Grid points in ``rho0``, ``sigma0`` and ``theta`` (in 2-D the third is ignored: both
         sides ``tau = +-1`` are taken). The default ``(3, 3, 4)``: three scales of each
         coefficient (``0.1, 0.55, 3`` and ``0.05, 0.39, 3``) and the four ways round (beside on
-        either side, over, under); pattern search fills in between. ``(3, 3, 6)`` is better
-        resolved in ``theta`` but 40 % slower.
+        either side, over, under); the pattern search fills in between. Against an exhaustive
+        ``(6, 6, 12)`` grid with 4 refinements (450 candidates) it came within 0.02 m of cost on
+        average (``(3, 3, 6)``: 0.01 m) over 80 scenes, with 47 candidates instead of 65.
     smoothness_weight : float
         ``w_s`` of the cost, m per rad (>= 0).
     refine_iterations : int
@@ -147,7 +149,8 @@ class RollingConfig:
         Fly the flow's direction at the cruise speed (default), or the flow's own velocity.
     cull_margin_m : float or None
         Obstacles farther than ``N * step_s * U + cull_margin_m`` over the whole horizon are left
-        out of the predicted flow; None keeps all.
+        out of the predicted flow; None keeps all. The default 30 m (45 m in all at 1.5 m/s)
+        keeps the predicted path within about 0.1 m of the full flow's (module docstring).
     prune : bool
         Abandon a candidate's prediction as soon as it can no longer beat the best feasible
         candidate found (it does not change the answer; about 3 times faster). Off, every
@@ -173,7 +176,7 @@ class RollingConfig:
     smoothness_weight: float = 1.0
     refine_iterations: int = 2
     prediction: Literal["cruise", "flow"] = "cruise"
-    cull_margin_m: float | None = 20.0
+    cull_margin_m: float | None = 30.0
     prune: bool = True
 
     def __post_init__(self) -> None:
