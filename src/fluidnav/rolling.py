@@ -50,7 +50,7 @@ The whole search is one numba call, and so is every batch of :func:`evaluate_can
 Once a feasible candidate is known (the warm start, usually, which is evaluated first), a
 candidate is abandoned at its first violation, or as soon as ``length_j + w_s * turn_j +
 ||P_j - G||`` exceeds the best cost: that lower bound of the final cost never decreases along
-the path, so an abandoned candidate could not have been chosen. This skips about 70 % of the
+the path, so an abandoned candidate could not have been chosen. This skips up to 70 % of the
 prediction steps and does not change the answer.
 
 Obstacles far from the horizon
@@ -124,10 +124,11 @@ class RollingConfig:
         Prediction step, s (> 0). The default 1 s with N = 10 looks 10 s and ``10 U`` ahead
         (15 m at 1.5 m/s): more than twice the turning radius ``U / r_max`` (5.7 m at 15 deg/s),
         so an obstacle is in view while there is still room to turn away from it, and 25 m of
-        closing distance for a head-on obstacle at 1 m/s. A step of ``U * step_s`` (1.5 m) is
-        less than the diameter of any planning envelope (grown by the vehicle's radius and the
-        margin), so a step cannot jump over one, and the per-step turn limit ``r_max * step_s``
-        (15 deg) is coarse enough to be meaningful for a 1-s Euler step. A smaller step costs
+        closing distance for a head-on obstacle at 1 m/s. A step of ``U * step_s`` (1.5 m, or
+        2.5 m relative to an obstacle at 1 m/s) is less than the diameter of any planning
+        envelope (at least 3 m once grown by the default 0.5-m radius and 1-m margin), so a
+        step cannot jump over one, and the per-step turn limit ``r_max * step_s`` (15 deg) is
+        coarse enough to be meaningful for a 1-s Euler step. A smaller step costs
         proportionally more steps for the same look-ahead.
     rho0_bounds, sigma0_bounds : (float, float)
         Bounds of the repulsive and tangential coefficients (0 < low <= high).
@@ -153,8 +154,9 @@ class RollingConfig:
         keeps the predicted path within about 0.1 m of the full flow's (module docstring).
     prune : bool
         Abandon a candidate's prediction as soon as it can no longer beat the best feasible
-        candidate found (it does not change the answer; about 3 times faster). Off, every
-        candidate is scored in full (for diagnostics).
+        candidate found. It does not change the answer and makes a cycle about twice as fast
+        (three times when the world has not changed). Off, every candidate is scored in full
+        (for diagnostics).
 
     Examples
     --------
@@ -660,8 +662,9 @@ def evaluate_candidates(
 ) -> CandidateScores:
     """Predict, check and score a batch of candidate coefficients in one numba call.
 
-    Every obstacle shapes the predicted flow (no culling). The scoring is described in the
-    module docstring.
+    Every obstacle shapes the predicted flow (no culling) and every candidate is scored in
+    full (no pruning): this is the function to compare with a slow path. The scoring is
+    described in the module docstring.
 
     Parameters
     ----------
