@@ -135,11 +135,11 @@ class _Cones(NamedTuple):
 
 
 def _norm(v: FloatArray) -> FloatArray:
-    return np.sqrt(np.sum(v * v, axis=-1))
+    return np.sqrt(np.einsum("...i,...i->...", v, v))
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
-    return np.sum(a * b, axis=-1)
+    return np.einsum("...i,...i->...", a, b)
 
 
 def _angle_between(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -224,11 +224,11 @@ def _cones(
     feasible = (disc_k >= 0.0) & (k >= 0.0)
     vel = vb2 + k[..., None] * edges
     ref = va if v_ref is None else v_ref
-    turn = _angle_between(np.broadcast_to(ref[..., None, :], vel.shape), vel)
+    turn = _angle_between(ref[..., None, :], vel)
     edge_vel = np.where(feasible[..., None], vel, math.nan)
     turn = np.where(feasible, turn, math.nan)
     return _Cones(
-        r_hat, d, np.broadcast_to(radius, d.shape), s, closing, alpha, beta, inside, on_course,
+        r_hat, d, np.zeros_like(d) + radius, s, closing, alpha, beta, inside, on_course,
         t_cpa, d_cpa, t_contact, edges, edge_vel, feasible, turn,
     )
 
