@@ -16,10 +16,11 @@ import numpy as np
 from ..errors import ScenarioError
 from ..flow import FlowParams
 from ..geometry import FloatArray
-from ..guidance import los_angles
+from ..guidance import los_angles, los_angles_2d
 from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, Planner
 from ..planners.ifds import IFDSPlanner
+from .. import tracking
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import kinematic_step, point_step, state_from
 from ..vehicles.state import PSI, Q, R, THETA
@@ -61,15 +62,12 @@ def make_planner(scenario: Scenario) -> Planner:
 
 
 def make_tracker(scenario: Scenario) -> RateTracker | MPCTracker:
-    """The tracker the scenario names."""
-    v, tr = scenario.vehicle, scenario.tracker
-    args = (tr, scenario.dt_s, v.yaw_time_constant_s, v.pitch_time_constant_s, v.max_yaw_rate,
-            v.max_pitch_rate, v.max_pitch)
-    if tr.name == "mpc":
-        return MPCTracker(*args)
-    if tr.name == "rate":
-        return RateTracker(*args)
-    raise ScenarioError(f"tracker.name: must be 'rate' or 'mpc', got {tr.name!r}")
+    """The tracker the scenario names, with the vehicle's limits."""
+    v = scenario.vehicle
+    return tracking.make_tracker(
+        scenario.tracker, scenario.dt_s, v.yaw_time_constant_s, v.pitch_time_constant_s,
+        v.max_yaw_rate, v.max_pitch_rate, v.max_pitch, dims=scenario.dims,
+    )
 
 
 def observe(
@@ -196,17 +194,19 @@ def run_episode(
             if not cmd.feasible:
                 infeasible += 1
             if veh.model != "point":
-                psi_d, theta_d = los_angles(
-                    pos, cmd.target, cmd.path_psi, cmd.path_theta, sc.tracker.lookahead_m,
-                    sc.tracker.lookahead_m,
-                ) if dims == 3 else (los_angles(
-                    pos, cmd.target, cmd.path_psi, 0.0, sc.tracker.lookahead_m,
-                    sc.tracker.lookahead_m)[0], 0.0)
+                if dims == 3:
+                    psi_d, theta_d = los_angles(
+                        pos, cmd.target, cmd.path_psi, cmd.path_theta, sc.tracker.lookahead_m,
+                        sc.tracker.lookahead_m,
+                    )
+                else:
+                    psi_d = los_angles_2d(pos, cmd.target, cmd.path_psi, sc.tracker.lookahead_m)
+                    theta_d = 0.0
                 theta_d = _depth_guard(theta_d, float(state[2]) if dims == 3 else 0.0,
                                        sc.depth_limits_m)
                 r_cmd, q_cmd = tracker.step(
                     float(state[PSI]), float(state[THETA]), float(state[R]), float(state[Q]),
-                    psi_d, theta_d,
+                    float(psi_d), float(theta_d),
                 )
             planning[j] = time.perf_counter() - tic
             mode[j], target[j] = cmd.mode, cmd.target
