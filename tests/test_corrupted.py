@@ -6,6 +6,8 @@ real subprocess (the console script), so start-up and the last-resort handler ar
 
 from __future__ import annotations
 
+import copy
+import functools
 import json
 import os
 import random
@@ -30,12 +32,17 @@ N_RUN = 20
 Case = tuple[str, str, bytes]  # (kind, suffix, content)
 
 
-def _base() -> dict[str, Any]:
-    """A valid scenario with every key present (nulls included) and every 3-D shape."""
+@functools.cache
+def _valid() -> dict[str, Any]:
     d = as_run_dict(load_builtin("harbour").model)
     d["obstacles"].append({"shape": "superquadric", "id": "blob", "center_m": [120, -30, 25],
                            "semi_axes_m": [4, 4, 4], "exponents": [1, 1, 3]})
     return d
+
+
+def _base() -> dict[str, Any]:
+    """A valid scenario with every key present (nulls included) and every 3-D shape."""
+    return copy.deepcopy(_valid())
 
 
 def _leaves(node: Any, path: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
@@ -339,7 +346,10 @@ def _fluidnav() -> list[str]:
 def test_run_rejects_a_sample_in_a_subprocess(
     corpus: list[tuple[str, Path]], tmp_path: Path
 ) -> None:
-    sample = corpus[:: len(corpus) // N_RUN][:N_RUN]
+    kinds = len(GENERATORS)  # every kind once, then the rest from the second round
+    picks = list(range(kinds)) + [kinds + 1 + 2 * j for j in range(N_RUN - kinds)]
+    sample = [corpus[i] for i in picks]
+    assert len({kind for kind, _ in sample}) == kinds
     env = {k: v for k, v in os.environ.items() if k != "FLUIDNAV_DEBUG"}
 
     def run(item: tuple[str, Path]) -> tuple[str, Path, subprocess.CompletedProcess[str]]:

@@ -144,13 +144,14 @@ def _runner() -> Callable[..., Any]:
 @contextmanager
 def _progress(label: str) -> Iterator[Callable[[float], None] | None]:
     """A rich progress bar on stderr while a run goes (none when stderr is not a terminal)."""
+    isatty = getattr(sys.stderr, "isatty", None)
+    if not (callable(isatty) and isatty()):
+        yield None  # not a terminal: no bar (and no rich import)
+        return
     from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     console = Console(stderr=True)
-    if not console.is_terminal:
-        yield None
-        return
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     with Progress(
         TextColumn("[bold]{task.description}"), BarColumn(),

@@ -349,7 +349,10 @@ def _describe(err: Any) -> str:
         return f"{path}: must be {rule}{got}"
     if kind == "union_tag_invalid":
         shapes = ", ".join(S.SHAPE_MODELS)
-        return f"{path}.shape: unknown shape {_show(ctx.get('tag'))} (one of {shapes})"
+        tag = value.get("shape") if isinstance(value, dict) else ctx.get("tag")
+        if not isinstance(tag, str):
+            return f"{path}.shape: must be a shape name (one of {shapes}), got {_show(tag)}"
+        return f"{path}.shape: unknown shape {_show(tag)} (one of {shapes})"
     if kind == "union_tag_not_found":
         return f"{path}.shape: required key is missing (one of {', '.join(S.SHAPE_MODELS)})"
     if kind == "value_error":

@@ -283,6 +283,8 @@ KEYS: dict[type, dict[str, FileKey]] = {
         "cull_margin_m": FileKey("cull_margin_m", "Obstacles farther than the horizon's reach "
                                  "plus this are left out of the prediction, m (none: keep all).",
                                  constraints=_NONNEG),
+        "prune": FileKey("prune", "Abandon a candidate's prediction as soon as it can no longer "
+                         "beat the best feasible one (exact; only faster)."),
     },
     ConeConfig: {
         "enabled": FileKey("enabled", "Use the collision-cone layer (SPEC 6) in the hybrid "
