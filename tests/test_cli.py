@@ -163,6 +163,17 @@ def test_run_into_a_file_is_refused(fake: Path) -> None:
     assert _one_error(res) == "error: afile: exists and is not a directory"
 
 
+def test_run_below_a_file_is_refused_before_the_run(
+    fake: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (fake / "afile").write_text("x")
+    monkeypatch.setattr(cli, "_runner", lambda: pytest.fail("ran before checking --out"))
+    res = runner.invoke(cli.app, ["run", "sphere", "--out", "afile/sub/run"])
+    assert res.exit_code == 2
+    assert _one_error(res) == f"error: afile/sub/run: cannot be created ({fake / 'afile'} is " \
+        "not a directory)"
+
+
 def test_run_bad_input_writes_nothing(fake: Path) -> None:
     bad = fake / "bad.yaml"
     bad.write_text("schema_version: 1\nstart: {position_m: [0, 0, 0]}\n")

@@ -126,6 +126,13 @@ def check_out_dir(out_dir: str | Path, *, force: bool, replace_own: bool = False
     if d.exists() and not d.is_dir():
         raise OutputError(f"{d}: exists and is not a directory")
     if not d.exists():
+        parent = d.absolute().parent
+        while not parent.exists() and parent != parent.parent:
+            parent = parent.parent
+        if not parent.is_dir():
+            raise OutputError(f"{d}: cannot be created ({parent} is not a directory)")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise OutputError(f"{d}: cannot be created (no permission to write in {parent})")
         return d
     try:
         empty = not any(d.iterdir())
