@@ -95,7 +95,8 @@ def synthetic(sc: Scenario, *, dt: float = 0.2, evade: tuple[float, float] | Non
         mode[ev] = "evade"
         mode[(t >= evade[1]) & (t < evade[1] + 8.0)] = "recover"
     dist = np.stack([np.linalg.norm(p - plots.obstacle_centers(o, t), axis=1)
-                     - o.bounding_radius for o in sc.obstacles], axis=1)
+                     - o.bounding_radius for o in sc.obstacles]
+                    + [np.full(n, np.inf)], axis=1)
     target = np.full_like(p, np.nan)
     target[ev] = p[ev] + 5.0 * d[ev] / np.linalg.norm(d[ev], axis=1, keepdims=True)
     thr = np.full(n, -1)
@@ -105,7 +106,8 @@ def synthetic(sc: Scenario, *, dt: float = 0.2, evade: tuple[float, float] | Non
         psi=(psi + np.pi) % (2 * np.pi) - np.pi, theta=theta, r=np.gradient(psi, dt),
         q=np.gradient(theta, dt), speed=np.full(n, sc.vehicle.speed_mps),
         mode=mode.astype(str), clearance=dist.min(axis=1) - sc.vehicle.radius_m,
-        nearest=dist.argmin(axis=1), target=target, threat=thr,
+        nearest=np.where(np.isfinite(dist.min(axis=1)), dist.argmin(axis=1), -1),
+        target=target, threat=thr,
         planning_s=np.full(n, 1e-4))
 
 
@@ -697,3 +699,23 @@ def test_field_default_plane_is_horizontal_through_the_start() -> None:
     assert fld.default_plane(sc) == fld.Plane(2, 12.5)
     assert fld.field_grid(sc, resolution=20)["plane"] == fld.Plane(2, 12.5)
     assert fld.field_grid(scene_2d(), resolution=20)["plane"] == fld.Plane(2, 0.0)
+
+
+_ARRAYS = ("t", "position", "psi", "theta", "r", "q", "speed", "mode", "clearance", "nearest",
+           "target", "threat", "planning_s")
+
+
+def test_edge_cases_draw(tmp_path: Path) -> None:
+    import dataclasses
+
+    empty = synthetic(scene_3d(obstacles=()), dt=0.5, evade=None)
+    fig = plots.plot_episode(empty)
+    FigureCanvasAgg(fig).draw()
+    (clear,) = [a for a in fig.axes if a.get_ylabel().startswith("clearance")]
+    assert not np.any(np.isfinite(empty.clearance))  # inf while no obstacle exists
+    for res in (empty, synthetic(scene_2d(), dt=0.5)):
+        one = dataclasses.replace(res, **{k: getattr(res, k)[:1] for k in _ARRAYS})
+        FigureCanvasAgg(plots.plot_episode(one)).draw()
+        assert anim.animate_run(one, tmp_path, mp4=False, dpi=30)[0].exists()
+    every = dataclasses.replace(empty, mode=np.full(len(empty), "evade"))
+    assert plots.evade_intervals(every) == [(0.0, float(empty.t[-1]) + 0.5)]

@@ -235,7 +235,13 @@ def along_track(result: EpisodeResult) -> FloatArray:
 
 
 def _mode_segments(points: FloatArray, mode: np.ndarray) -> tuple[FloatArray, list[str]]:
-    """Segments between consecutive points and the colour of the mode at their start."""
+    """Segments between consecutive points and the colour of the mode at their start.
+
+    A single sample gives one segment of zero length (so that there is something to draw).
+    """
+    if len(points) < 2:
+        return np.stack([points[:1], points[:1]], axis=1), [MODE_COLORS.get(str(m), "k")
+                                                             for m in mode[:1]]
     segs = np.stack([points[:-1], points[1:]], axis=1)
     colors = [MODE_COLORS.get(str(m), "k") for m in mode[:-1]]
     return segs, colors
@@ -722,7 +728,8 @@ def plot_timeseries(axes: Sequence[Any], result: EpisodeResult) -> dict[str, lis
         ax.set_ylabel(label, fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, lw=0.3, alpha=0.5)
-        ax.set_xlim(float(t[0]), float(t[-1]))
+        t0, t1 = float(t[0]), float(t[-1])
+        ax.set_xlim(t0, t1) if t1 > t0 else ax.set_xlim(t0 - 0.5, t0 + 0.5)
     axes[-1].set_xlabel("time (s)")
     for ax in axes[:-1]:
         ax.tick_params(labelbottom=False)
