@@ -201,7 +201,8 @@ class _Scene:
         en = p[:, [1, 0]]
         self.segs = np.stack([en[:-1], en[1:]], axis=1)
         self.colors = [MODE_COLORS.get(str(m), "k") for m in np.asarray(result.mode)[:-1]]
-        self.trail = LineCollection([], linewidths=2.0, zorder=4)
+        self.trail = LineCollection([], linewidths=2.0, zorder=4, capstyle="round",
+                                    joinstyle="round")
         ax.add_collection(self.trail, autolim=False)
         self.glyph_size = max(1.0, span / 50.0)
         self.vehicle = Polygon(np.zeros((3, 2)), closed=True, facecolor="k", edgecolor="k",

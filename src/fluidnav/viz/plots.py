@@ -361,7 +361,8 @@ def plot_3d(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None) 
         (ln,) = ax.plot(c[:, 1], c[:, 0], c[:, 2], ls=":", lw=1.2, color=MOVING_COLOR)
         tracks.append(ln)
     segs, colors = _mode_segments(enu, np.asarray(result.mode))
-    path = Line3DCollection(segs, colors=colors, linewidths=2.0)
+    path = Line3DCollection(segs, colors=colors, linewidths=2.0, capstyle="round",
+                            joinstyle="round")
     ax.add_collection3d(path)
     start, goal = np.asarray(sc.start), np.asarray(sc.goal)
     markers = [
@@ -369,12 +370,20 @@ def plot_3d(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None) 
         ax.scatter([goal[1]], [goal[0]], [goal[2]], color="gold", edgecolor="k", marker="*",
                    s=140),
     ]
+    if sc.waypoints:
+        w = np.asarray(sc.waypoints)
+        markers.append(ax.scatter(w[:, 1], w[:, 0], w[:, 2], color="w", edgecolor="k",
+                                  marker="D", s=22))
     lo, hi = _scene_box(result, times)
     _set_equal_3d(ax, lo[[1, 0, 2]], hi[[1, 0, 2]])
     ax.set_xlabel("east y (m)", labelpad=2)
     ax.set_ylabel("north x (m)", labelpad=2)
     ax.set_zlabel("depth z (m)", labelpad=2)
     ax.tick_params(labelsize=7, pad=0)
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
     ax.view_init(elev=24, azim=-115)
     ax.set_title("3-D view (obstacles at closest approach)", fontsize=9)
     return {"surfaces": surfaces, "path": path, "tracks": tracks, "markers": markers}
@@ -382,13 +391,19 @@ def plot_3d(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None) 
 
 def _scene_box(result: EpisodeResult, times: FloatArray | None = None) -> tuple[FloatArray,
                                                                                  FloatArray]:
-    """North-east(-down) bounds of the path, start, goal, waypoints and drawn obstacles."""
+    """North-east(-down) bounds of the path, start, goal, waypoints, the obstacles where they
+    are drawn and the tracks of the moving ones."""
     sc = result.scenario
     pts = [result.position, np.asarray([sc.start]), np.asarray([sc.goal])]
     if sc.waypoints:
         pts.append(np.asarray(sc.waypoints))
     if times is None:
         times = closest_approach_times(result)
+    for o in sc.obstacles:  # the tracks of moving obstacles
+        if o.is_moving:
+            ex = obstacle_exists(o, result.t)
+            if np.any(ex):
+                pts.append(obstacle_centers(o, result.t[ex]))
     lo = np.min(np.vstack(pts), axis=0)
     hi = np.max(np.vstack(pts), axis=0)
     for o, tk in zip(sc.obstacles, times, strict=True):
@@ -404,7 +419,7 @@ def _scene_box(result: EpisodeResult, times: FloatArray | None = None) -> tuple[
 
 def draw_obstacles_plan(
     ax: Any, obstacles: Sequence[Obstacle], t: float | Sequence[float] | FloatArray = 0.0, *,
-    grow_m: float = 0.0, labels: bool = True, alpha: float = 0.45,
+    grow_m: float = 0.0, labels: bool = True, label_min_m: float = 0.0, alpha: float = 0.45,
 ) -> list[Any]:
     """Draw the obstacles' horizontal outlines in a plan view (east right, north up).
 
@@ -417,7 +432,9 @@ def draw_obstacles_plan(
     grow_m : float
         When > 0, also draw each planning envelope (grown by ``grow_m``) dashed.
     labels : bool
-        Write each obstacle's name at its centre.
+        Write each obstacle's name at its centre...
+    label_min_m : float
+        ...when its outline is at least this wide (m), so small ones stay readable.
     alpha : float
         Opacity of the fill.
 
@@ -443,7 +460,7 @@ def draw_obstacles_plan(
         if grow_m > 0:
             g = envelope_outline(o.grown(grow_m), c)
             ax.plot(g[:, 1], g[:, 0], ls="--", lw=0.7, color=color, zorder=2)
-        if labels:
+        if labels and float(np.max(np.ptp(ring, axis=0))) >= label_min_m:
             ax.text(c[1], c[0], name, ha="center", va="center", fontsize=6.5, zorder=5,
                     color="k", clip_on=True)
     return out
@@ -478,8 +495,10 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
     if times is None:
         times = closest_approach_times(result)
     k = len(sc.obstacles)
+    lo, hi = _scene_box(result, times)
     patches = draw_obstacles_plan(ax, sc.obstacles, times, grow_m=_grow_distance(result),
-                                  labels=k <= 12)
+                                  labels=k <= 12,
+                                  label_min_m=0.045 * float(np.max(hi[:2] - lo[:2])))
     tracks = []
     t = result.t
     for o in sc.obstacles:
@@ -496,7 +515,8 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
                         arrowprops={"arrowstyle": "->", "color": MOVING_COLOR, "lw": 1.2})
     p = result.position
     segs, colors = _mode_segments(p[:, [1, 0]], np.asarray(result.mode))
-    path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4)
+    path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4,
+                          capstyle="round", joinstyle="round")
     ax.add_collection(path)
     start, goal = np.asarray(sc.start), np.asarray(sc.goal)
     markers = [
@@ -619,7 +639,8 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
                                   linewidths=0.8, linestyles="--", zorder=1)
     pts = np.stack([s, z], axis=-1)
     segs, colors = _mode_segments(pts, np.asarray(result.mode))
-    path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4)
+    path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4,
+                          capstyle="round", joinstyle="round")
     ax.add_collection(path)
     ax.plot([0.0], [sc.start[2]], "o", color="k", ms=5, zorder=6)
     if result.status == "reached":
@@ -632,13 +653,39 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
             limits.append(ln)
     surface = ax.axhline(0.0, lw=0.8, color="#1f77b4", alpha=0.6)
     surface.set_gid("sea-surface")
+    if sc.waypoints:
+        # each waypoint where the track came closest to it
+        w = np.asarray(sc.waypoints)
+        near = np.argmin(np.linalg.norm(result.position[None, :, :] - w[:, None, :], axis=-1),
+                         axis=1)
+        ax.plot(s[near], w[:, 2], "D", color="w", mec="k", ms=5, zorder=6)
     ax.ignore_existing_data_limits = True  # the section grid is larger than the view
-    ax.update_datalim([(0.0, float(z.min()) - 3.0), (total, float(z.max()) + 3.0)])
+    zlo, zhi = float(z.min()) - 3.0, float(z.max()) + 3.0
+    reach = max(15.0, 0.5 * float(np.ptp(z)))
+    for zl in sc.depth_limits_m or ():
+        if zlo - reach <= zl <= zhi + reach:  # near limits in view; the legend names both
+            zlo, zhi = min(zlo, zl - 1.0), max(zhi, zl + 1.0)
+    ax.update_datalim([(0.0, zlo), (total, zhi)])
     ax.use_sticky_edges = False  # contour sets would pin the limits to the section grid
     ax.margins(x=0.02, y=0.0)
     ax.autoscale_view()
     ax.invert_yaxis()
     ax.set_aspect("equal", adjustable="datalim")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles: list[Any] = []
+    if section is not None:
+        handles.append(Patch(color=OBSTACLE_COLOR, alpha=0.45, label="obstacle section"))
+    if planning is not None:
+        handles.append(Line2D([], [], color=OBSTACLE_COLOR, ls="--", lw=0.8,
+                              label="planning envelope"))
+    if sc.depth_limits_m is not None:
+        a, b = sc.depth_limits_m
+        handles.append(Line2D([], [], color="k", ls="--", lw=0.9,
+                              label=f"depth limits {a:g} to {b:g} m"))
+    if handles:
+        ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
     ax.set_xlabel("distance along track (m)")
     ax.set_ylabel("depth z (m)")
     ax.set_title("depth profile (vertical section along the track)", fontsize=9)
@@ -765,7 +812,7 @@ def plot_episode(result: EpisodeResult, *, fig: Any = None) -> Any:
     if three:
         outer = fig.add_gridspec(1, 2, width_ratios=[2.15, 0.85], left=0.045, right=0.985,
                                  bottom=0.06, top=0.9, wspace=0.12)
-        geo = outer[0].subgridspec(2, 2, height_ratios=[3.0, 1.25], hspace=0.22, wspace=0.1)
+        geo = outer[0].subgridspec(2, 2, height_ratios=[3.0, 1.25], hspace=0.22, wspace=0.16)
         right = outer[1].subgridspec(5, 1, hspace=0.12)
         ax3 = fig.add_subplot(geo[0, 0], projection="3d")
         axp = fig.add_subplot(geo[0, 1])
@@ -783,7 +830,8 @@ def plot_episode(result: EpisodeResult, *, fig: Any = None) -> Any:
         ts = [ts0] + [fig.add_subplot(gs[i, 1], sharex=ts0) for i in range(1, 3)]
         plot_plan(axp, result, times=times)
     plot_timeseries(ts, result)
-    ts[0].set_title("evade intervals shaded; vehicle limits dashed", fontsize=9)
+    ts[0].set_title("evade intervals shaded; vehicle limits dashed" if evade_intervals(result)
+                    else "no evasion; vehicle limits dashed", fontsize=9)
     fig.suptitle(_title(result), fontsize=14, fontweight="bold", y=0.985)
     fig.text(0.5, 0.935, _summary(result), ha="center", fontsize=10)
     return fig
