@@ -5,6 +5,15 @@ against every moving obstacle the vehicle knows; while one is a threat, the guid
 switches from the flow's look-ahead point to the cone's guidance point (``evade``). When no
 threat remains the vehicle ``recover``s: it tracks the flow again from where it is, until its
 heading agrees with the flow's, and then it is back to ``track``.
+
+Two rules keep an evasion steady (the paper recomputes the guidance point every cycle but says
+nothing of how the recomputation may flip): once the vehicle evades an obstacle it keeps
+evading it while the flow's proposal would still lead into that obstacle's cone (the plain
+geometric test, without the not-too-early rule that only decides when to START), and it keeps
+passing on the side it chose first while that edge is reachable. Without them, 3 of 60 random
+encounters ended in a collision: the timing rule let go of a threat too early, the flow turned
+the vehicle back, and the new cycle chose the other, now smaller, turn across the obstacle's
+bow.
 """
 
 from __future__ import annotations
@@ -13,10 +22,11 @@ import math
 
 import numpy as np
 
-from ..cone import ConeConfig, assess
+from ..cone import ConeConfig, assess, cone_geometry
+from ..flow import FlowParams
 from ..geometry import bounding_radius
 from .base import Command, Observation, Planner, register
-from .ifds import IFDSPlanner
+from .ifds import IFDSPlanner, flow_lookahead
 
 __all__ = ["HybridPlanner"]
 
@@ -51,8 +61,6 @@ class HybridPlanner:
         dims: int | None = None,
     ) -> None:
         if base is None:
-            from ..flow import FlowParams
-
             base = IFDSPlanner(FlowParams(speed=speed), dims or 3)
         self.base = base
         self.dims = base.dims
@@ -60,12 +68,100 @@ class HybridPlanner:
         self.speed = speed
         self.omega_max = omega_max
         self.recover_angle = recover_angle
+        self.lookahead_m = getattr(base, "lookahead_m", 5.0)
         self._mode = "track"
+        self._evading: str | None = None  # id of the obstacle being evaded
+        self._side: np.ndarray | None = None  # the side it is passed on (unit, normal to r)
 
     def reset(self, seed: int | None = None) -> None:
         """Back to ``track``; resets the base planner."""
         self.base.reset(seed)
         self._mode = "track"
+        self._evading = None
+        self._side = None
+
+    @staticmethod
+    def _side_of(edge_dir: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """The part of a cone edge direction normal to the line of sight ``r`` (unit)."""
+        r_hat = r / max(float(np.linalg.norm(r)), 1e-12)
+        perp = edge_dir - float(edge_dir @ r_hat) * r_hat
+        return perp / max(float(np.linalg.norm(perp)), 1e-12)
+
+    def _hold(self, ob: Observation, proposal: Command, radii: np.ndarray,
+              new_threat: int | None) -> tuple[int, np.ndarray] | None:
+        """Keep evading the current obstacle, on its side, while the proposal is in its cone."""
+        if self._evading is None or self._evading not in ob.obstacles.ids:
+            return None
+        k = ob.obstacles.ids.index(self._evading)
+        if new_threat is not None and new_threat != k:
+            return None  # a more urgent threat takes over
+        pb, vb = ob.obstacles.centers[k], ob.obstacles.velocities[k]
+        big_r = radii[k] + self.cone.margin_m
+        ahead = cone_geometry(ob.position, proposal.direction * ob.speed, pb, vb, big_r)
+        if not ahead.on_collision_course:
+            return None
+        now = cone_geometry(ob.position, ob.velocity, pb, vb, big_r)
+        r = pb - ob.position
+        best = None
+        for e in range(2):
+            if not now.edge_feasible[e]:
+                continue
+            if self._side is None or float(self._side_of(now.edge_directions[e], r)
+                                           @ self._side) > 0.0:
+                best = e
+                break
+        vel = now.edge_velocities[best] if best is not None else now.chosen_velocity
+        return k, np.asarray(vel, dtype=np.float64)
+
+    def _clear_of_all(self, ob: Observation, v: np.ndarray, radii: np.ndarray,
+                      desired: np.ndarray) -> np.ndarray:
+        """``v`` if it lies outside every moving obstacle's cone, else the nearest that does.
+
+        The cone layer picks the edge of the most urgent threat; with several threats that
+        edge can lead into another's cone. Candidates are headings within +-120 deg of the
+        current one (and pitches within +-20 deg in 3-D) at the cruise speed; the one clear of
+        every cone closest to ``v`` (then to ``desired``) wins, or the least intrusion.
+        """
+        oset = ob.obstacles
+        moving = np.flatnonzero(np.any(oset.velocities != 0.0, axis=1))
+        if moving.size == 0:
+            return v
+        p = np.asarray(ob.position, dtype=np.float64)
+        pb, vb = oset.centers[moving], oset.velocities[moving]
+        big_r = radii[moving] + self.cone.margin_m
+        r = pb - p
+        d = np.maximum(np.linalg.norm(r, axis=1), 1e-9)
+        beta = np.arcsin(np.minimum(1.0, big_r / d))
+
+        def intrusion(c: np.ndarray) -> np.ndarray:
+            vab = c[:, None, :] - vb[None, :, :]
+            along = np.einsum("mkd,kd->mk", vab, r) / d
+            speed = np.maximum(np.linalg.norm(vab, axis=2), 1e-12)
+            alpha = np.arccos(np.clip(along / speed, -1.0, 1.0))
+            t_hit = np.where(along > 0, (d - big_r) / np.maximum(along, 1e-12), np.inf)
+            inside = (along > 0) & (alpha < beta) & (t_hit < 60.0)
+            return np.asarray(np.sum(np.where(inside, beta - alpha, 0.0), axis=1))
+
+        if intrusion(v[None, :])[0] == 0.0:
+            return v
+        spd = float(np.linalg.norm(v)) or ob.speed
+        yaw = ob.heading + np.radians(np.arange(-120, 121, 10))
+        if self.dims == 3:
+            pitch = np.clip(ob.pitch + np.radians([-20.0, -10.0, 0.0, 10.0, 20.0]),
+                            -math.radians(60), math.radians(60))
+            yy, pp = np.meshgrid(yaw, pitch)
+            yy, pp = yy.ravel(), pp.ravel()
+            cands = spd * np.stack([np.cos(pp) * np.cos(yy), np.cos(pp) * np.sin(yy),
+                                    -np.sin(pp)], axis=1)
+        else:
+            cands = spd * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
+        cands = np.vstack([cands, desired[None, :] * spd])
+        intr = intrusion(cands)
+        unit = cands / spd
+        to_v = np.arccos(np.clip(unit @ (v / spd), -1, 1))
+        to_d = np.arccos(np.clip(unit @ desired, -1, 1))
+        score = np.where(intr == 0.0, to_v + 0.3 * to_d, 10.0 + intr)
+        return np.asarray(cands[int(np.argmin(score))])
 
     def plan(self, observation: Observation) -> Command:
         """The flow's proposal, overridden by the cone layer while a threat holds."""
@@ -73,11 +169,11 @@ class HybridPlanner:
         proposal = self.base.plan(ob)
         oset = ob.obstacles
         evasion = None
+        radii = np.zeros(len(oset))
         if self.cone.enabled and len(oset):
             vel = oset.velocities
             moving = np.any(vel != 0.0, axis=1)
             if moving.any():
-                radii = np.zeros(len(oset))
                 for k in np.flatnonzero(moving):
                     radii[k] = bounding_radius(oset.semi_axes[k], oset.exponents[k])
                 evasion = assess(
@@ -85,19 +181,47 @@ class HybridPlanner:
                     omega_max=self.omega_max, speed=self.speed,
                     desired_velocity=proposal.direction * ob.speed,
                 )
-        if evasion is not None:
+        held = None
+        if self.cone.enabled and len(oset) and self._evading is not None:
+            held = self._hold(ob, proposal, radii, None if evasion is None else evasion.threat)
+        if held is not None:
+            threat, v = held
+        elif evasion is not None:
+            threat, v = evasion.threat, np.asarray(evasion.velocity, dtype=np.float64)
+            tid = oset.ids[threat] if oset.ids else None
+            if tid != self._evading or self._side is None:
+                rel = v - oset.velocities[threat]
+                self._side = self._side_of(rel / max(float(np.linalg.norm(rel)), 1e-12),
+                                           oset.centers[threat] - ob.position)
+            self._evading = tid
+        else:
+            threat = -1
+            self._evading = None
+            self._side = None
+        if threat >= 0:
             self._mode = "evade"
-            v = evasion.velocity
+            v = self._clear_of_all(ob, v, radii, proposal.direction)
             n = float(np.linalg.norm(v))
-            direction = v / n if n > 0 else proposal.direction
-            psi_t = math.atan2(direction[1], direction[0])
+            aim = v / n if n > 0 else proposal.direction
+            # the flow towards the guidance point: still bent round every other obstacle
+            guide = np.asarray(ob.position, dtype=np.float64) + aim * (
+                self.speed * self.cone.lookahead_s)
+            params = proposal.params if proposal.params is not None else FlowParams(
+                speed=ob.speed)
+            flow, target, path_dir = flow_lookahead(
+                np.asarray(ob.position, dtype=np.float64), guide,
+                np.ascontiguousarray(oset.data), params.array, self.lookahead_m,
+            )
+            fn = float(np.linalg.norm(flow))
+            direction = flow / fn if fn > 1e-9 * ob.speed else aim
+            psi_t = math.atan2(path_dir[1], path_dir[0])
             theta_t = (
-                math.atan2(-direction[2], math.hypot(direction[0], direction[1]))
+                math.atan2(-path_dir[2], math.hypot(path_dir[0], path_dir[1]))
                 if self.dims == 3 else 0.0
             )
             return Command(
-                direction=direction, target=np.asarray(evasion.guidance_point, dtype=np.float64),
-                path_psi=psi_t, path_theta=theta_t, mode="evade", threat=evasion.threat,
+                direction=direction, target=target,
+                path_psi=psi_t, path_theta=theta_t, mode="evade", threat=threat,
                 params=proposal.params, feasible=proposal.feasible, flow=proposal.flow,
             )
         if self._mode in ("evade", "recover"):

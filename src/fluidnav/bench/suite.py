@@ -1,0 +1,114 @@
+"""Compare methods on many scenarios: the table of issue 4, and batch runs.
+
+A *method* is a function that rewrites a scenario's planner (and tracker). The built-in methods
+are the three steps of the paper's argument: IFDS with fixed coefficients, IFDS with the
+rolling optimiser, and the hybrid with the collision cone.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from typing import Any
+
+from ..metrics import episode_metrics
+from ..sim.config import Scenario
+from ..sim.episode import run_episode
+
+__all__ = ["METHODS", "with_method", "run_one", "compare", "markdown_table"]
+
+
+def _ifds_fixed(sc: Scenario) -> Scenario:
+    p = sc.planner
+    return replace(sc, planner=replace(p, name="ifds", rolling=replace(p.rolling, enabled=False)))
+
+
+def _ifds_rolling(sc: Scenario) -> Scenario:
+    p = sc.planner
+    return replace(sc, planner=replace(p, name="ifds", rolling=replace(p.rolling, enabled=True)))
+
+
+def _hybrid(sc: Scenario) -> Scenario:
+    p = sc.planner
+    return replace(sc, planner=replace(p, name="hybrid", rolling=replace(p.rolling, enabled=True)))
+
+
+METHODS: dict[str, Callable[[Scenario], Scenario]] = {
+    "ifds": _ifds_fixed,
+    "ifds+rolling": _ifds_rolling,
+    "hybrid": _hybrid,
+}
+"""Method name -> scenario rewrite."""
+
+
+def with_method(scenario: Scenario, method: str) -> Scenario:
+    """The scenario run by ``method`` (a key of :data:`METHODS`)."""
+    from ..errors import ScenarioError
+
+    if method not in METHODS:
+        raise ScenarioError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    return METHODS[method](scenario)
+
+
+def run_one(job: tuple[str, Scenario, str]) -> dict[str, Any]:
+    """Run one (name, scenario, method) and return its row of metrics."""
+    name, scenario, method = job
+    sc = with_method(scenario, method)
+    m = episode_metrics(run_episode(sc))
+    v = sc.vehicle
+    return {
+        "scenario": name,
+        "method": method,
+        **m,
+        "yaw_rate_limit_dps": math.degrees(v.max_yaw_rate),
+        "pitch_rate_limit_dps": math.degrees(v.max_pitch_rate) if sc.dims == 3 else None,
+    }
+
+
+def compare(
+    scenarios: Sequence[tuple[str, Scenario]],
+    methods: Sequence[str] = tuple(METHODS),
+    *,
+    workers: int = 1,
+) -> list[dict[str, Any]]:
+    """Run every scenario with every method; rows in the order scenario, method.
+
+    ``workers > 1`` runs them in that many local processes (the results are the same).
+    """
+    from ..errors import ScenarioError
+
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise ScenarioError(f"method: must be one of {', '.join(METHODS)}, got {unknown[0]!r}")
+    jobs = [(name, sc, m) for name, sc in scenarios for m in methods]
+    if workers <= 1:
+        return [run_one(j) for j in jobs]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(run_one, jobs))
+
+
+def _fmt(x: Any, nd: int = 2) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, float):
+        return f"{x:.{nd}f}"
+    return str(x)
+
+
+def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
+    """The comparison as a Markdown table (one row per scenario and method)."""
+    head = ("| scenario | method | status | min clearance (m) | max yaw rate / limit (deg/s) "
+            "| max pitch rate / limit (deg/s) | path (m) | evade (s) |")
+    lines = [head, "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |"]
+    for r in rows:
+        pitch = (f"{r['max_abs_pitch_rate_dps']:.1f} / {r['pitch_rate_limit_dps']:.0f}"
+                 if r["pitch_rate_limit_dps"] is not None else "–")
+        status = r["status"] if r["status"] == "reached" else f"**{r['status']}**"
+        lines.append(
+            f"| {r['scenario']} | {r['method']} | {status} | {_fmt(r['min_clearance_m'])} "
+            f"| {r['max_abs_yaw_rate_dps']:.1f} / {r['yaw_rate_limit_dps']:.0f} | {pitch} "
+            f"| {_fmt(r['path_length_m'], 1)} | {_fmt(r['evade_time_s'], 1)} |"
+        )
+    return "\n".join(lines) + "\n"

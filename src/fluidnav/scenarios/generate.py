@@ -1,0 +1,73 @@
+"""Random scenarios for statistics: encounters with moving obstacles, static fields.
+
+Every generator takes a ``numpy.random.Generator`` and returns a :class:`Scenario`; the same
+seed gives the same scenes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from ..obstacles import Obstacle, ellipsoid, sphere
+from ..sim.config import Scenario, VehicleConfig
+
+__all__ = ["moving_encounter", "moving_encounters"]
+
+
+def moving_encounter(
+    rng: np.random.Generator,
+    *,
+    n_obstacles: int | None = None,
+    length_m: float = 120.0,
+    detect_m: float = 40.0,
+    base: Scenario | None = None,
+) -> Scenario:
+    """A straight transit crossed by one to five moving obstacles on collision courses.
+
+    Each obstacle is slower than the vehicle (0.2 to 0.9 of its speed), aims at a point of the
+    straight start-goal line at about the time the vehicle gets there (so that, unavoided,
+    most would hit), and is at least ``detect_m`` from the vehicle whenever the sensor first
+    sees it (it starts at least that far, and nearer than the sensor range only if it starts
+    in view).
+    """
+    sc = base if base is not None else Scenario(vehicle=VehicleConfig())
+    u = sc.vehicle.speed_mps
+    start = np.array([0.0, 0.0, 20.0])
+    goal = np.array([length_m, 0.0, 20.0])
+    k = int(rng.integers(1, 6)) if n_obstacles is None else n_obstacles
+    obstacles: list[Obstacle] = []
+    for i in range(k):
+        for _ in range(200):
+            s = float(rng.uniform(0.3, 0.85)) * length_m  # where on the line they meet
+            t_meet = s / u * float(rng.uniform(0.85, 1.15))
+            speed = u * float(rng.uniform(0.2, 0.9))
+            # heading of the obstacle: anywhere but along the vehicle's own track from behind
+            az = float(rng.uniform(-math.pi, math.pi))
+            el = float(rng.uniform(-0.25, 0.25))
+            vel = speed * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az),
+                                    -math.sin(el)])
+            meet = np.array([s, float(rng.uniform(-1.5, 1.5)), 20.0 + float(rng.uniform(-1, 1))])
+            c0 = meet - vel * t_meet
+            if np.linalg.norm(c0 - start) >= detect_m + 6.0 and 6.0 < c0[2] < 40.0:
+                break
+        size = float(rng.uniform(1.0, 4.0))
+        if rng.random() < 0.5:
+            obstacles.append(sphere(tuple(c0), size, velocity=tuple(vel), id=f"m{i}"))
+        else:
+            yaw = math.atan2(vel[1], vel[0])
+            obstacles.append(ellipsoid(tuple(c0), (2.0 * size, size, size),
+                                       orientation=(yaw, 0.0, 0.0), velocity=tuple(vel),
+                                       id=f"m{i}"))
+    return replace(
+        sc, name="moving-encounter", start=tuple(start), goal=tuple(goal),
+        t_max_s=3.0 * length_m / u, obstacles=tuple(obstacles),
+    )
+
+
+def moving_encounters(seed: int, count: int, **kw: float) -> list[Scenario]:
+    """``count`` scenes of :func:`moving_encounter` from one seed."""
+    rng = np.random.default_rng(seed)
+    return [moving_encounter(rng, **kw) for _ in range(count)]  # type: ignore[arg-type]
