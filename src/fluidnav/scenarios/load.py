@@ -484,8 +484,11 @@ def _build_obstacle(k: int, o: Any, dims: int) -> Obstacle:
 
 
 def _inside(o: Obstacle, point: tuple[float, ...], t: float, grow: float) -> bool:
-    env = o.grown(grow) if grow > 0 else o
-    return bool(float(env.gamma(point, t)) <= 1.0)
+    """Whether ``point`` is closer than ``grow`` to the envelope at ``t`` (or inside it)."""
+    local = o.to_local(point, t)
+    if any(abs(float(x)) > s + grow for x, s in zip(local, o.semi_axes, strict=True)):
+        return False  # every envelope lies in the box of its semi-axes (obstacle frame)
+    return bool(float(o.distance(point, t)) < grow)
 
 
 def to_scenario(m: S.ScenarioModel) -> Scenario:
