@@ -719,3 +719,15 @@ def test_edge_cases_draw(tmp_path: Path) -> None:
         assert anim.animate_run(one, tmp_path, mp4=False, dpi=30)[0].exists()
     every = dataclasses.replace(empty, mode=np.full(len(empty), "evade"))
     assert plots.evade_intervals(every) == [(0.0, float(empty.t[-1]) + 0.5)]
+
+
+def test_envelope_extent() -> None:
+    box = cuboid((0.0, 0.0, 0.0), (4.0, 1.0, 2.0))
+    lo, hi = plots.envelope_extent(box)
+    np.testing.assert_allclose(hi, box.semi_axes)
+    np.testing.assert_allclose(lo, -np.asarray(box.semi_axes))
+    yawed = ellipsoid((0.0, 0.0, 0.0), (6.0, 2.0, 1.0), orientation=(math.pi / 2, 0.0, 0.0))
+    lo, hi = plots.envelope_extent(yawed)
+    np.testing.assert_allclose(hi, [2.0, 6.0, 1.0], rtol=2e-3)
+    # tighter than the bounding sphere
+    assert hi[2] < 0.2 * yawed.bounding_radius

@@ -136,11 +136,11 @@ class _Scene:
             ex = obstacle_exists(o, ft)
             self.centers.append(c)
             self.exists.append(ex)
-            self.rings.append(envelope_outline(o, np.zeros(o.dim))[:, :2])
+            ring = envelope_outline(o, np.zeros(o.dim))[:, :2]
+            self.rings.append(ring)
             if np.any(ex):
-                rad = o.bounding_radius
-                lo = np.minimum(lo, np.min(c[ex, :2], axis=0) - rad)
-                hi = np.maximum(hi, np.max(c[ex, :2], axis=0) + rad)
+                lo = np.minimum(lo, np.min(c[ex, :2], axis=0) + ring.min(axis=0))
+                hi = np.maximum(hi, np.max(c[ex, :2], axis=0) + ring.max(axis=0))
         span = float(np.max(hi - lo))
 
         # figure size from the scene's shape (plan box at most 7 in), in whole 16 px blocks

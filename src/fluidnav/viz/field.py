@@ -27,7 +27,14 @@ from ..errors import ScenarioError
 from ..flow import FlowParams, ubar
 from ..geometry import FloatArray
 from ..obstacles import ObstacleSet
-from .plots import MOVING_COLOR, OBSTACLE_COLOR, _agg, obstacle_centers, obstacle_names
+from .plots import (
+    MOVING_COLOR,
+    OBSTACLE_COLOR,
+    _agg,
+    envelope_extent,
+    obstacle_centers,
+    obstacle_names,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..sim.config import Scenario
@@ -119,11 +126,14 @@ def _extent(scenario: Scenario, plane: Plane, time_s: float, grow: float) -> tup
         if not o.exists_at(time_s):
             continue
         c = obstacle_centers(o, [time_s])[0]
-        r = o.bounding_radius + grow
-        lo, hi = np.minimum(lo, c - r), np.maximum(hi, c + r)
+        elo, ehi = envelope_extent(o.grown(grow))
+        lo, hi = np.minimum(lo, c + elo), np.maximum(hi, c + ehi)
     span = float(np.max((hi - lo)[: min(2, scenario.dims)]))
     pad = 0.08 * max(span, 1.0)
     lo, hi = lo - pad, hi + pad
+    if scenario.dims == 3:
+        # nothing to see far above the sea surface (an obstacle may stand out of the water)
+        lo[2] = max(lo[2], min(0.0, float(allp[:, 2].min())) - 0.04 * max(span, 1.0))
     if scenario.dims == 3 and plane.vertical == 2:
         # a vertical plane: give the depth at least a third of the horizontal span
         h = hi[plane.horizontal] - lo[plane.horizontal]
@@ -260,9 +270,11 @@ def plot_field(
                           linewidths=0.9, linestyles="--", zorder=4)
         dash.set_gid(GID_PLANNING)
         c = obstacle_centers(o, [time_s])[0]
-        cell = float(h[1] - h[0])
-        width = math.sqrt(float(np.count_nonzero(g_true < 1.0))) * cell
-        if width >= 0.05 * float(max(h[-1] - h[0], v[-1] - v[0])):  # room for the name
+        rows, cols = np.nonzero(g_true < 1.0)
+        width = 0.0
+        if rows.size:
+            width = float(max(np.ptp(h[cols]), np.ptp(v[rows])))
+        if width >= 0.035 * float(max(h[-1] - h[0], v[-1] - v[0])):  # room for the name
             ax.text(c[ih], c[iv], names[k], ha="center", va="center", fontsize=7, zorder=6,
                     clip_on=True)
         vel = o.velocity_at(time_s)
@@ -314,8 +326,12 @@ def _mark(ax: Any, scenario: Scenario, pl: Plane) -> None:
         Line2D([], [], color="k", lw=1.2, label="obstacle envelope"),
         Line2D([], [], color="k", lw=0.9, ls="--", label="planning envelope"),
     ]
-    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.09),
-              ncol=min(len(handles), 4), frameon=False)
+    from matplotlib.transforms import offset_copy
+
+    # below the x label, whatever the height of the axes
+    below = offset_copy(ax.transAxes, fig=ax.figure, y=-34.0, units="points")
+    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+              bbox_transform=below, ncol=min(len(handles), 4), frameon=False)
 
 
 def save_field_png(

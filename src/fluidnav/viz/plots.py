@@ -36,6 +36,7 @@ __all__ = [
     "MODE_COLORS",
     "envelope_surface",
     "envelope_outline",
+    "envelope_extent",
     "obstacle_centers",
     "obstacle_exists",
     "obstacle_names",
@@ -164,6 +165,22 @@ def envelope_outline(
     hull = ConvexHull(pts)
     ring = pts[hull.vertices]
     return np.asarray(np.vstack([ring, ring[:1]]))
+
+
+def envelope_extent(obstacle: Obstacle) -> tuple[FloatArray, FloatArray]:
+    """Axis-aligned bounds of an envelope about its centre, world axes: ``(lo, hi)``, (D,) each.
+
+    Exact (the semi-axes) for an unrotated envelope; from a dense surface mesh otherwise.
+    """
+    axes = np.asarray(obstacle.semi_axes, dtype=np.float64)
+    if np.allclose(obstacle.rotation, np.eye(obstacle.dim)):
+        return -axes, axes.copy()
+    if obstacle.dim == 2:
+        pts = envelope_outline(obstacle, np.zeros(2), n=256)
+    else:
+        x, y, z = envelope_surface(obstacle, np.zeros(3), n_u=96, n_v=49)
+        pts = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=-1)
+    return np.asarray(pts.min(axis=0)), np.asarray(pts.max(axis=0))
 
 
 def obstacle_centers(obstacle: Obstacle, times: Any) -> FloatArray:
@@ -408,9 +425,9 @@ def _scene_box(result: EpisodeResult, times: FloatArray | None = None) -> tuple[
     hi = np.max(np.vstack(pts), axis=0)
     for o, tk in zip(sc.obstacles, times, strict=True):
         c = obstacle_centers(o, [tk])[0]
-        r = o.bounding_radius
-        lo = np.minimum(lo, c - r)
-        hi = np.maximum(hi, c + r)
+        elo, ehi = envelope_extent(o)
+        lo = np.minimum(lo, c + elo)
+        hi = np.maximum(hi, c + ehi)
     return lo, hi
 
 
