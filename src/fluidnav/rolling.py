@@ -168,7 +168,7 @@ class RollingConfig:
     fluidnav.errors.PlannerError: rolling.step_s: must be > 0, got 0.0
     """
 
-    enabled: bool = False
+    enabled: bool = True
     horizon_steps: int = 10
     step_s: float = 1.0
     rho0_bounds: tuple[float, float] = (0.1, 3.0)

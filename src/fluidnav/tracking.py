@@ -51,7 +51,7 @@ class TrackerConfig:
     command per step (rad/s). ``horizon_steps`` is the MPC horizon ``N_c``.
     """
 
-    name: Literal["rate", "mpc"] = "rate"
+    name: Literal["rate", "mpc"] = "mpc"
     lookahead_m: float = 5.0  # LOS Delta_h and Delta_v
     k_psi: float = 0.5
     k_theta: float = 0.5

@@ -74,7 +74,7 @@ class SensorConfig:
 class PlannerConfig:
     """The planner: ``ifds`` (flow only) or ``hybrid`` (flow + collision cone)."""
 
-    name: Literal["ifds", "hybrid"] = "ifds"
+    name: Literal["ifds", "hybrid"] = "hybrid"
     safety_margin_m: float = 1.0
     rho0: float = 1.0
     sigma0: float = 1.0
