@@ -183,6 +183,8 @@ def _u_root(P: float, m: float, k: float) -> float:  # pragma: no cover - compil
             return 0.0
         return math.inf if u > _UCAP else u
     if k == 1.0:  # e = 1: linear
+        if P == 0.0:  # (at m = 1 any u is a root; 0 is the one on the branch)
+            return 0.0 if m <= 1.0 else -1.0
         if m >= 1.0:
             return -1.0
         u = P / (1.0 - m)

@@ -58,6 +58,19 @@ def _vec(name: str, value: Any, dim: int | None = None) -> Vec:
     return tuple(float(x) for x in arr)
 
 
+def _points(points: Any, dim: int) -> FloatArray:
+    """Points as a float array whose last axis has length ``dim``, all finite."""
+    try:
+        arr = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ObstacleError(f"points: must be numbers, got {points!r}") from None
+    if arr.ndim == 0 or arr.shape[-1] != dim:
+        raise ObstacleError(f"points: last axis must have length {dim}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ObstacleError("points: must be finite, got a NaN or an infinity")
+    return arr
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Obstacle:
     """A superquadric envelope, its motion and its appearance time.
@@ -217,7 +230,7 @@ class Obstacle:
     # -- geometry -------------------------------------------------------------------------
     def to_local(self, points: Any, t: float = 0.0) -> FloatArray:
         """World points (..., D) into the obstacle frame at time ``t``."""
-        p = geometry._as_points(points, self.dim)
+        p = _points(points, self.dim)
         return (p - self.position_at(t)) @ self._rot
 
     def gamma(self, points: Any, t: float = 0.0) -> FloatArray:
@@ -234,7 +247,17 @@ class Obstacle:
         return g @ self._rot.T
 
     def distance(self, points: Any, t: float = 0.0) -> FloatArray:
-        """Signed Euclidean distance from points (..., D) to the surface (negative inside)."""
+        """Signed Euclidean distance from points (..., D) to the surface (negative inside).
+
+        The true distance (see :func:`fluidnav.geometry.surface_distance`), not a function of
+        Gamma; the obstacle's position and orientation at time ``t`` are applied first.
+
+        Examples
+        --------
+        >>> bar = ellipsoid((0.0, 0.0, 0.0), (20.0, 0.3, 0.3), orientation=(math.pi / 2, 0, 0))
+        >>> round(float(bar.distance((0.0, 25.0, 0.0))), 9)
+        5.0
+        """
         return geometry.surface_distance(
             self.to_local(points, t), np.array(self.semi_axes), np.array(self.exponents)
         )
@@ -475,6 +498,6 @@ class ObstacleSet:
 
     def gamma(self, points: Any) -> FloatArray:
         """Gamma of every obstacle at every point: (..., D) -> (..., K)."""
-        p = geometry._as_points(points, self.dim)
+        p = _points(points, self.dim)
         local = np.einsum("...kj,kji->...ki", p[..., None, :] - self.centers, self.rotations)
         return np.sum(np.abs(local / self.semi_axes) ** (2.0 * self.exponents), axis=-1)
