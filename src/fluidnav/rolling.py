@@ -152,6 +152,12 @@ class RollingConfig:
         Obstacles farther than ``N * step_s * U + cull_margin_m`` over the whole horizon are left
         out of the predicted flow; None keeps all. The default 30 m (45 m in all at 1.5 m/s)
         keeps the predicted path within about 0.1 m of the full flow's (module docstring).
+    regrid_every : int
+        Search the coarse grid every this many cycles (>= 1), and whenever the last answer
+        was infeasible or there is none; in between, only the warm start and its pattern
+        refinement are evaluated. The prediction spans ``N * step_s`` (10 s) while cycles come
+        every 0.1 s, so the answer moves little from one cycle to the next; the default 5
+        (every 0.5 s at dt 0.1 s) costs about a third of a full search per cycle on average.
     prune : bool
         Abandon a candidate's prediction as soon as it can no longer beat the best feasible
         candidate found. It does not change the answer and makes a cycle about twice as fast
@@ -179,6 +185,7 @@ class RollingConfig:
     refine_iterations: int = 2
     prediction: Literal["cruise", "flow"] = "cruise"
     cull_margin_m: float | None = 30.0
+    regrid_every: int = 5
     prune: bool = True
 
     def __post_init__(self) -> None:
@@ -190,6 +197,7 @@ class RollingConfig:
 
         whole("horizon_steps", self.horizon_steps, 1)
         whole("refine_iterations", self.refine_iterations, 0)
+        whole("regrid_every", self.regrid_every, 1)
         if not (math.isfinite(self.step_s) and self.step_s > 0.0):
             raise PlannerError(f"rolling.step_s: must be > 0, got {self.step_s}")
         if not (math.isfinite(self.smoothness_weight) and self.smoothness_weight >= 0.0):
@@ -883,6 +891,8 @@ class RollingOptimizer:
         first = np.array([base.rho0, base.sigma0, base.theta if dims == 3 else base.tau])
         self._initial = self._to_pi(self._clip(self._to_z(first)))
         self._previous: FloatArray | None = None  # the previous answer, (rho0, sigma0, theta)
+        self._since_grid = 0  # cycles since the coarse grid was last searched
+        self._last_feasible = False
         n_coord = 3 if dims == 3 else 2
         self._max_candidates = 1 + len(self._grid) + 2 * n_coord * config.refine_iterations
         margin = config.cull_margin_m
@@ -953,6 +963,8 @@ class RollingOptimizer:
     def reset(self) -> None:
         """Forget the previous cycle's answer (the next warm start is ``base``'s coefficients)."""
         self._previous = None
+        self._since_grid = 0
+        self._last_feasible = False
 
     def optimize(
         self,
@@ -992,13 +1004,17 @@ class RollingOptimizer:
         oset = _as_set(obstacles, d, _finite("t0", t0))
         data = oset.data if oset.data.flags.c_contiguous else np.ascontiguousarray(oset.data)
         warm = self._previous if self._previous is not None else self._initial
+        regrid = (self._previous is None or not self._last_feasible
+                  or self._since_grid + 1 >= c.regrid_every)
+        self._since_grid = 0 if regrid else self._since_grid + 1
+        grid = self._grid if regrid else self._grid[:0]
         cands = np.empty((self._max_candidates, 3))
         cost = np.empty(self._max_candidates)
         viol = np.empty(self._max_candidates)
         path = np.empty((c.horizon_steps + 1, d))
         m, b, n_flow = _search(
             p0, psi0, th0, g, data, self._cull_reach, c.horizon_steps * c.step_s, self._prm,
-            warm, self._grid, self._lo, self._hi, self._bounds, self._steps0, 3 if d == 3 else 2,
+            warm, grid, self._lo, self._hi, self._bounds, self._steps0, 3 if d == 3 else 2,
             self._periodic(), c.refine_iterations, c.step_s, self._dpsi_max, self._dth_max,
             self.theta_max, self._z_lo, self._z_hi, c.smoothness_weight, self._cruise, c.prune,
             cands, cost, viol, path,
@@ -1007,6 +1023,7 @@ class RollingOptimizer:
             raise PlannerError("rolling: a prediction is not finite (check the obstacles and goal)")
         pi = cands[b].copy()
         self._previous = pi
+        self._last_feasible = bool(viol[b] <= 0.0)
         if d == 3:
             params = self.base.replace(rho0=float(pi[0]), sigma0=float(pi[1]), theta=float(pi[2]))
         else:

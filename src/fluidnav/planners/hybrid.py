@@ -8,8 +8,9 @@ heading agrees with the flow's, and then it is back to ``track``.
 
 Two rules keep an evasion steady (the paper recomputes the guidance point every cycle but says
 nothing of how the recomputation may flip): once the vehicle evades an obstacle it keeps
-evading it while the flow's proposal would still lead into that obstacle's cone (the plain
-geometric test, without the not-too-early rule that only decides when to START), and it keeps
+evading it while the flow's proposal would still lead into that obstacle's cone widened by
+``hold_angle`` (the plain geometric test, without the not-too-early rule that only decides
+when to START), and it keeps
 passing on the side it chose first while that edge is reachable. Without them, 3 of 60 random
 encounters ended in a collision: the timing rule let go of a threat too early, the flow turned
 the vehicle back, and the new cycle chose the other, now smaller, turn across the obstacle's
@@ -46,6 +47,10 @@ class HybridPlanner:
         The slower of the yaw and pitch rate limits (rad/s); the yaw limit in 2-D.
     recover_angle : float
         ``recover`` ends when the vehicle's heading is within this angle (rad) of the flow's.
+    hold_angle : float
+        An evasion lasts while the flow's proposal, closing on the obstacle, points within
+        this angle (rad) of its cone (hysteresis: the proposal grazing the cone's edge would
+        otherwise switch the mode every cycle).
     """
 
     name = "hybrid"
@@ -58,6 +63,7 @@ class HybridPlanner:
         speed: float = 1.5,
         omega_max: float = math.radians(10.0),
         recover_angle: float = math.radians(10.0),
+        hold_angle: float = math.radians(10.0),
         dims: int | None = None,
     ) -> None:
         if base is None:
@@ -68,6 +74,7 @@ class HybridPlanner:
         self.speed = speed
         self.omega_max = omega_max
         self.recover_angle = recover_angle
+        self.hold_angle = hold_angle
         self.lookahead_m = getattr(base, "lookahead_m", 5.0)
         self._mode = "track"
         self._evading: str | None = None  # id of the obstacle being evaded
@@ -98,7 +105,8 @@ class HybridPlanner:
         pb, vb = ob.obstacles.centers[k], ob.obstacles.velocities[k]
         big_r = radii[k] + self.cone.margin_m
         ahead = cone_geometry(ob.position, proposal.direction * ob.speed, pb, vb, big_r)
-        if not ahead.on_collision_course:
+        closing = ahead.t_cpa_s > 0.0
+        if not (closing and ahead.alpha < ahead.beta + self.hold_angle):
             return None
         now = cone_geometry(ob.position, ob.velocity, pb, vb, big_r)
         r = pb - ob.position
