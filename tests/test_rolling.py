@@ -567,3 +567,15 @@ def test_optimizer_errors() -> None:
                             goal=[1.0, 0.0], obstacles=ObstacleSet.empty(2), base=BASE,
                             horizon_steps=3, step_s=1.0, r_max=R_MAX, q_max=Q_MAX,
                             theta_max=THETA_MAX)
+
+
+def test_base_coefficients_outside_the_bounds_start_at_the_bound() -> None:
+    """sigma0 = 0 (no tangential term) as the fixed coefficient: the search starts at 0.05."""
+    from fluidnav.obstacles import sphere as _sphere
+
+    opt = RollingOptimizer(RollingConfig(), base=FlowParams(speed=1.5, sigma0=0.0, rho0=9.0),
+                           dims=3, r_max=0.26, q_max=0.17, theta_max=0.52)
+    res = opt.optimize([0.0, 0.0, 20.0], 0.0, 0.0, [100.0, 0.0, 20.0],
+                       [_sphere((50.0, 0.0, 20.0), 9.5)])
+    assert 0.05 <= res.params.sigma0 <= 3.0
+    assert 0.1 <= res.params.rho0 <= 3.0

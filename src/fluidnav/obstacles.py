@@ -14,7 +14,6 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from . import geometry
 from .errors import ObstacleError
@@ -299,7 +298,16 @@ def ellipsoid(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) ->
 
 def _cylinder_scale(r: float) -> float:
     """Least ``k >= 1`` with ``1/k^2 + 1/k^(2r) = 1``: the rim circles lie on the envelope."""
-    return float(brentq(lambda k: k ** -2.0 + k ** (-2.0 * r) - 1.0, 1.0 + 1e-12, 10.0, xtol=1e-14))
+    lo, hi = 1.0, 2.0  # f(k) = 1/k^2 + 1/k^(2r) - 1 falls from 1 at k = 1 and is < 0 at 2
+    for _ in range(200):  # bisection to the last bit (scipy.optimize costs 0.3 s to import)
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if mid**-2.0 + mid ** (-2.0 * r) - 1.0 > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return hi
 
 
 def cylinder(

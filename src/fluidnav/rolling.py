@@ -888,7 +888,12 @@ class RollingOptimizer:
         self._bounds = np.array([config.rho0_bounds, config.sigma0_bounds], dtype=np.float64)
         self._grid = self._make_grid()
         self._steps0 = self._initial_steps()
-        first = np.array([base.rho0, base.sigma0, base.theta if dims == 3 else base.tau])
+        # the fixed coefficients may lie outside the search box (sigma0 = 0: no tangential term)
+        first = np.array([
+            min(max(base.rho0, config.rho0_bounds[0]), config.rho0_bounds[1]),
+            min(max(base.sigma0, config.sigma0_bounds[0]), config.sigma0_bounds[1]),
+            base.theta if dims == 3 else base.tau,
+        ])
         self._initial = self._to_pi(self._clip(self._to_z(first)))
         self._previous: FloatArray | None = None  # the previous answer, (rho0, sigma0, theta)
         self._since_grid = 0  # cycles since the coarse grid was last searched

@@ -12,7 +12,6 @@ from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
 from ..geometry import FloatArray, distance_local_one
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, Obstacle, ObstacleSet
@@ -95,7 +94,11 @@ class World:
         moving = [k for k, o in enumerate(self.obstacles) if o.is_moving]
         self.moving = np.array(moving, dtype=np.int64)
         self.static = np.setdiff1d(np.arange(n), self.moving).astype(np.int64)
-        self._tree = cKDTree(self._true[self.static, :dims]) if len(self.static) else None
+        self._tree = None
+        if len(self.static):
+            from scipy.spatial import cKDTree  # imported on use: scipy costs ~0.2 s to load
+
+            self._tree = cKDTree(self._true[self.static, :dims])
         self._max_static_bound = (
             float(np.max(self.bound_grown[self.static])) if len(self.static) else 0.0
         )

@@ -1,6 +1,6 @@
 schema_version: 1
 name: sudden
-description: "A sphere (R 6 m) appears on the path at t = 15 s, about 20 m ahead of the vehicle."
+description: "A sphere (R 6 m) appears on the path at t = 25 s, its surface 6 m ahead of the vehicle: too close for fixed coefficients."
 dims: 3
 dt_s: 0.1
 t_max_s: 150
@@ -11,4 +11,4 @@ vehicle: {model: kinematic, speed_mps: 1.5, radius_m: 0.5, max_yaw_rate_dps: 15,
 start: {position_m: [0, 0, 20], heading_deg: 0, pitch_deg: 0}
 goal: {position_m: [100, 0, 20], tolerance_m: 1.0}
 obstacles:
-  - {id: surprise, shape: sphere, center_m: [50, 0.5, 20], radius_m: 6, appear_at_s: 15}
+  - {id: surprise, shape: sphere, center_m: [50, 0.5, 20], radius_m: 6, appear_at_s: 25}
