@@ -1,6 +1,6 @@
 """fluidnav: dynamic obstacle avoidance for AUVs by interfered fluid flow and collision cones.
 
-Importing fluidnav loads numpy and numba only: no scipy, matplotlib, typer or dask.
+Importing fluidnav loads numpy and numba only: no matplotlib, typer, pydantic or dask.
 """
 
 from __future__ import annotations

@@ -393,8 +393,8 @@ def _dist_outside(P: FloatArray, s: FloatArray, k: FloatArray) -> float:  # prag
     # safeguarded Newton on log G(mu) = 0 in log mu (G decreasing in mu)
     nu = math.log(mu)
     stride = 2.0
-    wid1 = math.inf
-    wid2 = math.inf
+    dx = math.inf
+    dxold = math.inf
     lo = -math.inf
     hi = math.inf
     for _ in range(200):
@@ -413,11 +413,8 @@ def _dist_outside(P: FloatArray, s: FloatArray, k: FloatArray) -> float:  # prag
                 break
             step = lg * g / (mu * dg)
             new = nu + max(-40.0, min(40.0, step))
-        wid = hi - lo
-        slow = wid > 0.5 * wid2  # the bracket did not halve in two steps: bisect
-        wid2 = wid1
-        wid1 = wid
-        if slow or not (lo < new < hi):
+        # bisect when Newton leaves the bracket or its step is not half the one before last
+        if not (lo < new < hi) or abs(new - nu) > 0.5 * dxold:
             if lo > -math.inf and hi < math.inf:
                 new = 0.5 * (lo + hi)
             elif hi < math.inf:
@@ -428,6 +425,8 @@ def _dist_outside(P: FloatArray, s: FloatArray, k: FloatArray) -> float:  # prag
                 stride *= 2.0
         if hi - lo <= 1e-15 * (1.0 + abs(nu)):
             break
+        dxold = dx
+        dx = abs(new - nu)
         nu = new
     if not (g < math.inf):
         _branch(P, s, k, -math.exp(hi), -1, u)
@@ -500,8 +499,8 @@ def _dist_inside(P: FloatArray, s: FloatArray, k: FloatArray) -> float:  # pragm
         lo = 0.0
         lam = 0.0
         gl = -1.0
-        wid1 = math.inf
-        wid2 = math.inf
+        dx = math.inf
+        dxold = math.inf
         for _ in range(300):
             g, dg = _branch(P, s, k, lam, -1, u)
             if g < 0.0 or g >= 1.0:
@@ -514,17 +513,15 @@ def _dist_inside(P: FloatArray, s: FloatArray, k: FloatArray) -> float:  # pragm
             new = math.nan
             if 0.0 < g < math.inf and dg > 0.0:
                 new = lam + 2.0 * (1.0 - 1.0 / math.sqrt(g)) * g / dg
-            wid = hi - lo
-            slow = wid > 0.5 * wid2  # the bracket did not halve in two steps: bisect
-            wid2 = wid1
-            wid1 = wid
-            if slow or not (lo < new < hi):
+            if not (lo < new < hi) or abs(new - lam) > 0.5 * dxold:
                 if hi > 1e3 * lo:  # geometric bisection over a wide bracket
                     new = math.sqrt(max(lo, 1e-300) * hi)
                 else:
                     new = 0.5 * (lo + hi)
             if hi - lo <= 4e-16 * hi:
                 break
+            dxold = dx
+            dx = abs(new - lam)
             lam = new
         if not (0.0 <= g < math.inf):
             if gl >= 0.0:
