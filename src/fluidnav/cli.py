@@ -23,7 +23,7 @@ from typing import Annotated, Any, TypeVar
 
 import typer
 
-from .errors import FluidnavError
+from .errors import FluidnavError, OutputError
 
 __all__ = ["app", "main"]
 
@@ -372,6 +372,47 @@ def scenarios() -> None:
     width = max((len(n) for n, _ in rows), default=0)
     for name, description in rows:
         typer.echo(f"{name:<{width}}  {description}")
+
+
+@app.command()
+@_guard
+def compare(
+    names: Annotated[
+        list[str] | None,
+        typer.Argument(help="Scenario files or built-in names [default: every built-in].",
+                       show_default=False),
+    ] = None,
+    methods: Annotated[
+        str, typer.Option(help="Comma-separated methods: ifds, ifds+rolling, hybrid.")
+    ] = "ifds,ifds+rolling,hybrid",
+    workers: Annotated[int, typer.Option(help="Local processes.", min=1, max=64)] = 2,
+    markdown: Annotated[
+        Path | None,
+        typer.Option("--markdown", help="Also write the table to this file (refuses to "
+                     "overwrite one unless --force).", show_default=False),
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite the --markdown file.")] = (
+        False
+    ),
+) -> None:
+    """Run scenarios with several methods and print a Markdown table of the results.
+
+    ifds: the flow with fixed coefficients; ifds+rolling: with the rolling optimiser;
+    hybrid: with the collision-cone layer too (the default method).
+    """
+    from .bench.suite import compare as run_compare
+    from .bench.suite import markdown_table
+    from .scenarios.load import builtin_names, load_scenario
+
+    wanted = [m.strip() for m in methods.split(",") if m.strip()]
+    if markdown is not None and markdown.exists() and not force:
+        raise OutputError(f"{markdown}: exists; use --force to overwrite it")
+    loaded = [load_scenario(n) for n in (names or builtin_names())]
+    rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
+    table = markdown_table(rows)
+    typer.echo(table, nl=False)
+    if markdown is not None:
+        markdown.write_text(table)
 
 
 @app.command()
