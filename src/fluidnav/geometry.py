@@ -663,15 +663,38 @@ def distance_local_one(
 @njit(cache=True, error_model="numpy")
 def _distance_many(
     x: FloatArray, axes: FloatArray, exps: FloatArray, out: FloatArray
-) -> None:  # pragma: no cover - compiled
+) -> int:  # pragma: no cover - compiled
+    """``out[i] = distance_local_one(x[i])``; returns the number of points not finite."""
+    bad = 0
     for i in range(x.shape[0]):
-        out[i] = distance_local_one(x[i], axes, exps)
+        ok = True
+        for c in range(x.shape[1]):
+            if not math.isfinite(x[i, c]):
+                ok = False
+        if ok:
+            out[i] = distance_local_one(x[i], axes, exps)
+        else:
+            out[i] = math.nan
+            bad += 1
+    return bad
+
+
+@njit(cache=True)
+def _shape_code(a: FloatArray, e: FloatArray) -> int:  # pragma: no cover - compiled
+    """0, or 1 for bad semi-axes, 2 for bad exponents."""
+    for i in range(a.shape[0]):
+        if not (math.isfinite(a[i]) and a[i] > 0.0):
+            return 1
+    for i in range(e.shape[0]):
+        if not (0.5 <= e[i] <= 32.0):
+            return 2
+    return 0
 
 
 def _shape(axes: object, exps: object, dim: int | None = None) -> tuple[FloatArray, FloatArray]:
-    """Validated float arrays of semi-axes and exponents."""
-    a = np.asarray(axes, dtype=np.float64).reshape(-1)
-    e = np.asarray(exps, dtype=np.float64).reshape(-1)
+    """Validated contiguous float arrays of semi-axes and exponents."""
+    a = np.ascontiguousarray(axes, dtype=np.float64).reshape(-1)
+    e = np.ascontiguousarray(exps, dtype=np.float64).reshape(-1)
     if a.shape[0] not in (2, 3) or (dim is not None and a.shape[0] != dim):
         want = "2 or 3" if dim is None else str(dim)
         raise ObstacleError(f"semi_axes: must have {want} components, got {a.shape[0]}")
@@ -679,11 +702,12 @@ def _shape(axes: object, exps: object, dim: int | None = None) -> tuple[FloatArr
         raise ObstacleError(
             f"exponents: must have {a.shape[0]} components like semi_axes, got {e.shape[0]}"
         )
-    if not (np.all(np.isfinite(a)) and np.all(a > 0.0)):
+    code = _shape_code(a, e)
+    if code == 1:
         raise ObstacleError(f"semi_axes: must be finite and > 0, got {a.tolist()}")
-    if not (np.all(np.isfinite(e)) and np.all(e >= 0.5) and np.all(e <= 32.0)):
+    if code == 2:
         raise ObstacleError(f"exponents: must be in [0.5, 32], got {e.tolist()}")
-    return np.ascontiguousarray(a), np.ascontiguousarray(e)
+    return a, e
 
 
 def surface_distance(x: object, axes: object, exps: object) -> FloatArray:
@@ -738,11 +762,10 @@ def surface_distance(x: object, axes: object, exps: object) -> FloatArray:
         raise ObstacleError(
             f"points: last axis must have length {a.shape[0]}, got shape {arr.shape}"
         )
-    if not np.all(np.isfinite(arr)):
-        raise ObstacleError("points: must be finite, got a NaN or an infinity")
     flat = np.ascontiguousarray(arr.reshape(-1, a.shape[0]))
     out = np.empty(flat.shape[0])
-    _distance_many(flat, a, e, out)
+    if _distance_many(flat, a, e, out):
+        raise ObstacleError("points: must be finite, got a NaN or an infinity")
     return out.reshape(arr.shape[:-1])
 
 
