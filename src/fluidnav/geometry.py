@@ -70,7 +70,7 @@ def rotation_matrix_2d(yaw: float) -> FloatArray:
     return np.array([[c, -s], [s, c]])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _ipow(x: float, n: int) -> float:  # pragma: no cover - compiled
     """``x**n`` for a non-negative integer ``n`` by repeated squaring."""
     r = 1.0
@@ -83,7 +83,7 @@ def _ipow(x: float, n: int) -> float:  # pragma: no cover - compiled
     return r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _apow(x: float, p: float) -> float:  # pragma: no cover - compiled
     """``|x|**p`` for ``p >= 0``; integer ``p`` by multiplication (several times faster)."""
     ax = abs(x)
@@ -95,7 +95,7 @@ def _apow(x: float, p: float) -> float:  # pragma: no cover - compiled
     return math.exp(p * math.log(ax))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _spow(x: float, p: float) -> float:  # pragma: no cover - compiled
     """Signed power ``sign(x) |x|**p``."""
     if x == 0.0:
@@ -445,7 +445,7 @@ def _lam_end(P: float, s: float, k: float) -> float:  # pragma: no cover - compi
     return math.inf
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _lam_of_v(c: float, v: float, P: float, k: float) -> float:  # pragma: no cover - compiled
     """``lambda`` on the branch F_j at ``u_j = v``: ``c (v - P) / v**k`` (inf when it overflows)."""
     den = _apow(v, k)
