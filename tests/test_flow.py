@@ -195,6 +195,12 @@ def test_flow_tangent_on_every_static_surface(obs: list[Obstacle], params: FlowP
         return  # inside or touching another envelope: the union's surface is elsewhere
     if np.linalg.norm(p - np.array(goal)) < 1e-6:
         return
+    local = target.to_local(p) / np.array(target.semi_axes)
+    if np.any((np.array(target.exponents) < 1.0) & (np.abs(local) < 1e-6)):
+        # e = 0.5 has a crease at X_i = 0 (the cone's rim) where no normal exists; for
+        # 0.5 < e < 1 the normal exists but is not Lipschitz there (|X|^(2e - 1)), so the
+        # rounding of X_i ~ 1e-17 alone moves it by 1e-2
+        return
     n = target.normal(p)
     n /= np.linalg.norm(n)
     v = ubar(p, goal, ObstacleSet.from_obstacles(obs), params)

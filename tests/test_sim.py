@@ -14,6 +14,7 @@ from fluidnav.flow import integrate_point_model
 from fluidnav.metrics import episode_metrics
 from fluidnav.obstacles import cuboid, cylinder
 from fluidnav.planners.base import PLANNERS
+from fluidnav.rolling import RollingConfig
 from fluidnav.sim.config import PlannerConfig, Scenario, SensorConfig, VehicleConfig
 from fluidnav.sim.episode import flow_params, run_episode
 from fluidnav.sim.world import World
@@ -37,7 +38,8 @@ def _reference_scenario(case: dict) -> Scenario:
         planner=PlannerConfig(name="ifds", safety_margin_m=0.0, rho0=p["rho0"],
                               sigma0=p["sigma0"], theta=p.get("theta_rad", 0.0),
                               tau=p.get("tau", 1.0), lam=p["lam"], dynamic=p["dynamic"],
-                              tail_effect=p["tail_effect"]),
+                              tail_effect=p["tail_effect"],
+                              rolling=RollingConfig(enabled=False)),
         obstacles=obstacles,
     )
 
@@ -108,8 +110,9 @@ def test_timeout_and_collision_end_the_episode() -> None:
     r = run_episode(sc)
     assert r.status == "timeout"
     assert r.t[-1] == pytest.approx(10.0)
-    # a vessel ramming the vehicle from behind at twice its speed
+    # a vessel ramming the vehicle from behind at twice its speed (the flow alone cannot flee)
     ram = replace(_harbour(), obstacles=(sphere((-20.0, 0.0, 10.0), 2.0, velocity=(3.0, 0, 0)),))
+    ram = replace(ram, planner=PlannerConfig(name="ifds", rolling=RollingConfig(enabled=False)))
     r = run_episode(ram)
     assert r.status == "collided"
     assert r.clearance[-1] < 0 <= r.clearance[-2]

@@ -1,6 +1,6 @@
 schema_version: 1
 name: standing-point
-description: "Goal straight behind a sphere and no tangential term (sigma0 = 0): fixed coefficients meet the standing point, the rolling optimiser turns aside."
+description: "Goal straight behind a sphere, no tangential term (sigma0 = 0): fixed coefficients meet the standing point."
 dims: 3
 dt_s: 0.1
 t_max_s: 150
