@@ -280,7 +280,13 @@ def _orientation(orientation: Sequence[float] | None) -> tuple[float, float, flo
 
 
 def sphere(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
-    """Sphere of ``radius`` (m): ``s = (R, R, R)``, ``e = (1, 1, 1)``."""
+    """Sphere of ``radius`` (m): ``s = (R, R, R)``, ``e = (1, 1, 1)``.
+
+    Examples
+    --------
+    >>> sphere((0.0, 0.0, 5.0), 2.0).semi_axes
+    (2.0, 2.0, 2.0)
+    """
     r = _positive("radius_m", radius)
     return Obstacle(
         center=tuple(center), semi_axes=(r, r, r), exponents=(1.0, 1.0, 1.0),
@@ -289,7 +295,13 @@ def sphere(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
 
 
 def ellipsoid(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) -> Obstacle:
-    """Ellipsoid with the given semi-axes (m), ``e = (1, 1, 1)``."""
+    """Ellipsoid with the given semi-axes (m), ``e = (1, 1, 1)``.
+
+    Examples
+    --------
+    >>> float(ellipsoid((0.0, 0.0, 0.0), (4.0, 2.0, 1.0)).gamma((4.0, 0.0, 0.0)))
+    1.0
+    """
     return Obstacle(
         center=tuple(center), semi_axes=tuple(semi_axes), exponents=(1.0, 1.0, 1.0),
         shape="ellipsoid", solid=(("semi_axes_m", tuple(semi_axes)),), **kw,
@@ -317,6 +329,12 @@ def cylinder(
 
     Envelope ``e = (1, 1, r)`` with ``r = exponent > 1`` and ``s = k (R, R, H/2)``, where ``k``
     is the least scale that puts the rim circles inside.
+
+    Examples
+    --------
+    >>> pile = cylinder((0.0, 0.0, 0.0), 1.0, 4.0)
+    >>> round(float(pile.gamma((1.0, 0.0, 2.0))), 12)  # a rim point lies on the envelope
+    1.0
     """
     rad = _positive("radius_m", radius)
     h = _positive("height_m", height)
@@ -335,6 +353,12 @@ def cone(center: Sequence[float], radius: float, height: float, **kw: Any) -> Ob
 
     The apex lies along the obstacle's -z axis (up in NED for an unrotated cone). The envelope
     ``rho^2/R^2 + |z|/H <= 1`` (``e = (1, 1, 0.5)``, ``s = (R, R, H)``) contains it.
+
+    Examples
+    --------
+    >>> seamount = cone((0.0, 0.0, 50.0), 10.0, 20.0)
+    >>> float(seamount.gamma((0.0, 0.0, 30.0)))  # the apex, 20 m above the base
+    1.0
     """
     rad = _positive("radius_m", radius)
     h = _positive("height_m", height)
@@ -347,7 +371,14 @@ def cone(center: Sequence[float], radius: float, height: float, **kw: Any) -> Ob
 def cuboid(
     center: Sequence[float], half_extents: Sequence[float], *, exponent: float = 4.0, **kw: Any
 ) -> Obstacle:
-    """Box with ``half_extents`` (m); ``e = exponent > 1``, axes scaled by ``3^(1/(2e))``."""
+    """Box with ``half_extents`` (m); ``e = exponent > 1``, axes scaled by ``3^(1/(2e))``.
+
+    Examples
+    --------
+    >>> box = cuboid((0.0, 0.0, 0.0), (2.0, 1.0, 0.5))
+    >>> round(float(box.gamma((2.0, 1.0, 0.5))), 12)  # a corner lies on the envelope
+    1.0
+    """
     he = _vec("half_extents_m", half_extents, 3)
     if min(he) <= 0.0:
         raise ObstacleError(f"half_extents_m: must be > 0, got {list(he)}")
@@ -363,7 +394,13 @@ def cuboid(
 def superquadric(
     center: Sequence[float], semi_axes: Sequence[float], exponents: Sequence[float], **kw: Any
 ) -> Obstacle:
-    """Superquadric as given (2-D or 3-D)."""
+    """Superquadric as given (2-D or 3-D).
+
+    Examples
+    --------
+    >>> superquadric((0.0, 0.0, 0.0), (1.0, 2.0, 3.0), (0.7, 1.5, 3.0)).shape
+    'superquadric'
+    """
     shape = "superquadric" if len(tuple(center)) == 3 else "superellipse"
     return Obstacle(
         center=tuple(center), semi_axes=tuple(semi_axes), exponents=tuple(exponents),
@@ -373,7 +410,13 @@ def superquadric(
 
 
 def circle(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
-    """Circle (2-D) of ``radius`` (m)."""
+    """Circle (2-D) of ``radius`` (m).
+
+    Examples
+    --------
+    >>> float(circle((0.0, 0.0), 2.0).distance((5.0, 0.0)))
+    3.0
+    """
     r = _positive("radius_m", radius)
     return Obstacle(
         center=tuple(center), semi_axes=(r, r), exponents=(1.0, 1.0), shape="circle",
@@ -382,7 +425,13 @@ def circle(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
 
 
 def ellipse(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) -> Obstacle:
-    """Ellipse (2-D)."""
+    """Ellipse (2-D) with the given semi-axes (m).
+
+    Examples
+    --------
+    >>> ellipse((0.0, 0.0), (3.0, 1.0)).dim
+    2
+    """
     return Obstacle(
         center=tuple(center), semi_axes=tuple(semi_axes), exponents=(1.0, 1.0), shape="ellipse",
         solid=(("semi_axes_m", tuple(semi_axes)),), **kw,
@@ -392,7 +441,13 @@ def ellipse(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) -> O
 def rectangle(
     center: Sequence[float], half_extents: Sequence[float], *, exponent: float = 4.0, **kw: Any
 ) -> Obstacle:
-    """Rectangle (2-D) with ``half_extents``; axes scaled by ``2^(1/(2e))``."""
+    """Rectangle (2-D) with ``half_extents``; axes scaled by ``2^(1/(2e))``.
+
+    Examples
+    --------
+    >>> round(float(rectangle((0.0, 0.0), (2.0, 1.0)).gamma((2.0, 1.0))), 12)
+    1.0
+    """
     he = _vec("half_extents_m", half_extents, 2)
     if min(he) <= 0.0:
         raise ObstacleError(f"half_extents_m: must be > 0, got {list(he)}")
@@ -408,7 +463,13 @@ def rectangle(
 def superellipse(
     center: Sequence[float], semi_axes: Sequence[float], exponents: Sequence[float], **kw: Any
 ) -> Obstacle:
-    """Superellipse (2-D) as given."""
+    """Superellipse (2-D) as given.
+
+    Examples
+    --------
+    >>> superellipse((0.0, 0.0), (1.0, 2.0), (0.6, 2.5)).shape
+    'superellipse'
+    """
     return superquadric(center, semi_axes, exponents, **kw)
 
 
