@@ -1301,7 +1301,7 @@ def _grow_margin(
     return max(upper, lower), lower, evals
 
 
-_GROW_BUDGET = 2500  # cell evaluations of one growth (about 2 us each)
+_GROW_BUDGET = 2000  # cell evaluations of one growth (about 2 us each)
 
 
 def _patches(exps: FloatArray) -> tuple[np.ndarray, np.ndarray, FloatArray]:
@@ -1356,17 +1356,17 @@ def grown_semi_axes(axes: object, exps: object, distance: float) -> FloatArray:
     Notes
     -----
     The grown set is bounded by the offset surface ``y + d n(y)`` (at a crease, every unit
-    normal of its cone). The result is ``s + d + delta`` with the least ``delta >= 0`` (within
-    ``1e-3 d``) for which it contains that surface: a uniform margin, so the envelope reaches
-    ``delta`` beyond the grown obstacle at the ends of every axis (adding ``d`` alone is exact
-    for spheres, where ``delta = 0``). ``delta`` comes from a branch-and-bound over the surface
-    whose cell bounds are rigorous: each cell's offset points lie in a box of coordinates
-    (each is monotone in the cell's parameters) and below the tangent plane of the grown set
-    at the offset point of the cell's centre, and Gamma' is convex and increasing in every
-    ``|x_i|``, so its largest value over that cut box bounds the cell (second order near a
-    contact). Cells are split until the bound is within ``1e-3 d`` of what the worst evaluated
-    offset point needs, or a budget of evaluations ends (the result is then still safe, only
-    less tight).
+    normal of its cone). The result is ``s + d + delta`` with the least ``delta >= 0`` for
+    which it contains that surface (within ``1e-3 d``, or 1 mm if that is under 1 % of ``d``):
+    a uniform margin, so the envelope reaches ``delta`` beyond the grown obstacle at the ends
+    of every axis (adding ``d`` alone is exact for spheres, where ``delta = 0``). ``delta``
+    comes from a branch-and-bound over the surface whose cell bounds are rigorous: each cell's
+    offset points lie in a box of coordinates (each is monotone in the cell's parameters) and
+    below the tangent plane of the grown set at the offset point of the cell's centre, and
+    Gamma' is convex and increasing in every ``|x_i|``, so its largest value over that cut box
+    bounds the cell (second order near a contact). Cells are split until the bound is within
+    that tolerance of what the worst evaluated offset point needs, or a budget of evaluations
+    ends (the result is then still safe, only less tight).
 
     Examples
     --------
@@ -1386,5 +1386,6 @@ def grown_semi_axes(axes: object, exps: object, distance: float) -> FloatArray:
         return a + d
     pj, pz, kap = _patches(e)
     base = a + d
-    upper, _, _ = _grow_margin(pj, pz, a, e, kap, d, base, 8, 1e-3 * d, _GROW_BUDGET)
+    tol = max(1e-3 * d, min(1e-2 * d, 1e-3))  # 0.1 % of d, or up to 1 mm when d is small
+    upper, _, _ = _grow_margin(pj, pz, a, e, kap, d, base, 8, tol, _GROW_BUDGET)
     return base + upper
