@@ -14,7 +14,6 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from _timing import per_call  # noqa: E402
 from baseline_numpy import ubar_baseline  # noqa: E402
-
 from fluidnav import FlowParams, ObstacleSet, cuboid, sphere, ubar  # noqa: E402
 from fluidnav.flow import ubar_many_into, ubar_point_into  # noqa: E402
 from fluidnav.sim.world import World  # noqa: E402
@@ -76,7 +75,7 @@ def main() -> None:
         world = World(near + far, 3)
         pos = np.array([0.0, 0.0, 0.0])
 
-        def cycle(world: World = world) -> None:
+        def cycle(world: World = world, pos: np.ndarray = pos) -> None:
             idx = world.within(pos, 0.0, 120.0)
             known = world.planning_set(idx, 0.0)
             ubar_point_into(pos, g, known.data, prm, out)

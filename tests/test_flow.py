@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fluidnav import FlowError, FlowParams, Obstacle, ObstacleSet, integrate_point_model, ubar
@@ -128,6 +128,10 @@ params_strategy = st.builds(
 
 
 @settings(max_examples=300, deadline=None)
+@example(  # a nearly vertical normal on two coincident spheres, one rolled (found by Hypothesis)
+    [sphere((0, 0, 0), 1.0, orientation=(0, 0, 1.0)), sphere((0, 0, 0), 1.0)],
+    FlowParams(rho0=1.0, sigma0=1.0, tau=-1.0, lam=1.0), [1e-10, 0.0, 1.0], [0.0, 0.0, 0.0],
+)
 @given(obstacles_3d(), params_strategy,
        st.lists(st.floats(-60, 60), min_size=3, max_size=3),
        st.lists(st.floats(-60, 60), min_size=3, max_size=3))

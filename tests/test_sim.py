@@ -131,7 +131,8 @@ def test_sudden_obstacle_is_unknown_before_it_appears() -> None:
 def test_world_within_matches_brute_force() -> None:
     rng = np.random.default_rng(5)
     obs = [sphere(c, float(rng.uniform(0.5, 4))) for c in rng.uniform(-200, 200, (400, 3))]
-    obs += [sphere(c, 2.0, velocity=tuple(rng.uniform(-1, 1, 3)), appear_at=float(rng.uniform(0, 50)))
+    obs += [sphere(c, 2.0, velocity=tuple(rng.uniform(-1, 1, 3)),
+                   appear_at=float(rng.uniform(0, 50)))
             for c in rng.uniform(-200, 200, (40, 3))]
     world = World(obs, 3, grow_m=1.0)
     for _ in range(20):

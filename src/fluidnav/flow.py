@@ -47,6 +47,10 @@ P_U, P_RHO0, P_SIGMA0, P_THETA, P_TAU, P_LAM, P_DYN, P_TAIL, P_INF = range(9)
 NPRM = 9
 G_FLOOR = 1e-12  # floor of Gamma - 1 in the weights (P 7)
 COEF_MAX = 2.0  # saturation of the coefficients inside an envelope
+# a normal whose horizontal part is below this fraction of it counts as vertical: t1 (the
+# horizontal perpendicular of n) turns abruptly as n_h -> 0, and below 1e-6 its direction
+# would be set by the rounding of n (1e-16) rather than by the geometry
+VERTICAL = 1e-6
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -361,7 +365,7 @@ def ubar_point_into(
             if d == 3:
                 t1x, t1y = n[1], -n[0]
                 h = math.sqrt(t1x * t1x + t1y * t1y)
-                if h <= 1e-12 * n_len:
+                if h <= VERTICAL * n_len:
                     # vertical normal: the horizontal perpendicular of u
                     t1x, t1y = -u[1], u[0]
                     h = math.sqrt(t1x * t1x + t1y * t1y)
@@ -507,7 +511,7 @@ def tangent_direction(n: Any, u: Any, theta: float = 0.0, tau: float = 1.0) -> F
         t = np.sign(tau) * np.array([n[1], -n[0]])
         return t / np.linalg.norm(t)
     t1 = np.array([n[1], -n[0], 0.0])
-    if np.linalg.norm(t1) <= 1e-12 * np.linalg.norm(n):
+    if np.linalg.norm(t1) <= VERTICAL * np.linalg.norm(n):
         t1 = np.array([-u[1], u[0], 0.0])
         if np.linalg.norm(t1) == 0.0:
             t1 = np.array([0.0, 1.0, 0.0])

@@ -157,8 +157,8 @@ class HybridPlanner:
         if self.dims == 3:
             pitch = np.clip(ob.pitch + np.radians([-20.0, -10.0, 0.0, 10.0, 20.0]),
                             -math.radians(60), math.radians(60))
-            yy, pp = np.meshgrid(yaw, pitch)
-            yy, pp = yy.ravel(), pp.ravel()
+            mesh_y, mesh_p = np.meshgrid(yaw, pitch)
+            yy, pp = mesh_y.ravel(), mesh_p.ravel()
             cands = spd * np.stack([np.cos(pp) * np.cos(yy), np.cos(pp) * np.sin(yy),
                                     -np.sin(pp)], axis=1)
         else:

@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import tracking
 from ..errors import ScenarioError
 from ..flow import FlowParams
 from ..geometry import FloatArray
@@ -20,10 +21,9 @@ from ..guidance import los_angles, los_angles_2d
 from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, Planner
 from ..planners.ifds import IFDSPlanner
-from .. import tracking
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import kinematic_step, point_step, state_from
-from ..vehicles.state import PSI, Q, R, THETA
+from ..vehicles.state import PSI, THETA, Q, R
 from .config import Scenario
 from .result import EpisodeResult
 from .world import World

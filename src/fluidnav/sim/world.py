@@ -130,7 +130,7 @@ class World:
                 arr[k, C_VEL : C_VEL + d] = vel
         self._t_cached = t
 
-    def existing(self, t: float) -> FloatArray:
+    def existing(self, t: float) -> np.ndarray:
         """Indices of the obstacles that exist at ``t``."""
         return np.flatnonzero(self.appear <= t)
 

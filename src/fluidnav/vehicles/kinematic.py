@@ -6,7 +6,7 @@ import math
 
 from ..geometry import FloatArray
 from ..tracking import step_attitude
-from .state import PSI, Q, R, THETA
+from .state import PSI, THETA, Q, R
 
 __all__ = ["kinematic_step"]
 
