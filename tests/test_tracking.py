@@ -376,3 +376,22 @@ def test_make_tracker_and_validation() -> None:
         MPCTracker(CFG, *LIMITS, dims=4)
     # in 2-D the pitch limits are not used, so they are not checked
     MPCTracker(CFG, DT, T_YAW, 0.0, R_MAX, 0.0, 0.0, dims=2)
+
+
+def test_qp_working_set_never_overruns() -> None:
+    """Six constraints through the origin in 2-D (x = 0 is the only feasible point): with two
+    active, another still 'blocks' a zero step. The working set holds n rows; the solver must
+    stop there, not write a third (found as heap corruption in random encounters). Run as
+    plain Python so that an overrun raises IndexError instead of corrupting memory."""
+    from fluidnav.tracking import _qp_active_set
+
+    h = np.diag([0.52398759, 1.6369265])
+    g = np.array([1.01057198, 3.47085968])
+    a = np.array([[-0.75836975, 1.42098202], [0.72609379, 0.84373266],
+                  [1.16486398, 0.78758822], [0.84407868, 0.07559361],
+                  [-1.42677385, -0.1350451], [-0.76951464, -1.42274177]])
+    b = np.zeros(6)
+    x = np.zeros(2)
+    it = _qp_active_set.py_func(h, g, a, b, x, 50)
+    assert it >= 0
+    np.testing.assert_allclose(x, [0.0, 0.0], atol=1e-12)

@@ -349,6 +349,10 @@ def _qp_active_set(
         for i in range(m):
             res[i] -= step * ap[i]
         if block >= 0:
+            if w == n:
+                # n active constraints fix x; a further block is rounding (p should be 0).
+                # Adding it would overrun the working set: stop at this feasible point.
+                return it + 1
             in_w[block] = True
             work[w] = block
             for i in range(n):
