@@ -160,3 +160,21 @@ def test_bad_inputs() -> None:
         los_angles([0, 0], [1, 0, 0], 0.0, 0.0, 1.0, 1.0)
     with pytest.raises(PlannerError, match=r"^target: last axis must have length 2"):
         los_angles_2d([0, 0], [1, 0, 0], 0.0, 1.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-100, 100), min_size=3, max_size=3),
+       st.lists(st.floats(-100, 100), min_size=3, max_size=3),
+       st.floats(-math.pi, math.pi), st.floats(-1.2, 1.2), st.floats(0.5, 20), st.floats(0.5, 20))
+def test_fast_line_of_sight_matches_the_checked_one(p: list[float], t: list[float], psi: float,
+                                                    theta: float, dh: float, dv: float) -> None:
+    from fluidnav.guidance import los_angles_fast
+
+    want = los_angles(p, t, psi, theta, dh, dv)
+    got = los_angles_fast(np.array(p), np.array(t), psi, theta, dh, dv)
+    assert float(wrap_angle(got[0] - float(want[0]))) == pytest.approx(0.0, abs=1e-12)
+    assert got[1] == pytest.approx(float(want[1]), abs=1e-12)
+    got2 = los_angles_fast(np.array(p[:2]), np.array(t[:2]), psi, 0.0, dh, dv)
+    assert float(wrap_angle(got2[0] - float(los_angles_2d(p[:2], t[:2], psi, dh)))) == \
+        pytest.approx(0.0, abs=1e-12)
+    assert got2[1] == 0.0

@@ -24,12 +24,14 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 
 from .errors import PlannerError
 from .geometry import FloatArray
 
 __all__ = [
+    "los_angles_fast",
     "wrap_angle",
     "path_angles",
     "path_heading",
@@ -229,3 +231,23 @@ def los_to_point_2d(position: ArrayLike, target: ArrayLike, delta_h: float) -> A
     _look_ahead("delta_h", delta_h)
     d = _points("target", target, 2) - _points("position", position, 2)
     return _out(np.arctan2(d[..., 1], d[..., 0]))
+
+
+@njit(cache=True)
+def los_angles_fast(
+    position: FloatArray, target: FloatArray, psi_t: float, theta_t: float, delta_h: float,
+    delta_v: float,
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """:func:`los_angles` for one 3-D (or 2-D: ``theta_d = 0``) point, unchecked (hot path)."""
+    dx = position[0] - target[0]
+    dy = position[1] - target[1]
+    sp, cp = math.sin(psi_t), math.cos(psi_t)
+    e_y = -dx * sp + dy * cp
+    psi_d = psi_t + math.atan(-e_y / delta_h)
+    psi_d = math.pi - (math.pi - psi_d) % (2.0 * math.pi)
+    if position.shape[0] == 2:
+        return psi_d, 0.0
+    dz = position[2] - target[2]
+    st, ct = math.sin(theta_t), math.cos(theta_t)
+    e_z = dx * st * cp + dy * st * sp + dz * ct
+    return psi_d, theta_t + math.atan(e_z / delta_v)

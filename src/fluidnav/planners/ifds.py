@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ..flow import FlowParams, ubar_point_into
 from ..geometry import FloatArray
@@ -12,6 +13,47 @@ from ..rolling import RollingConfig, RollingOptimizer
 from .base import Command, Observation, register
 
 __all__ = ["IFDSPlanner", "flow_lookahead"]
+
+
+@njit(cache=True)
+def _lookahead(
+    position: FloatArray, goal: FloatArray, data: FloatArray, prm: FloatArray,
+    distance: float, substeps: int, here: FloatArray, target: FloatArray, direction: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    d = position.shape[0]
+    ubar_point_into(position, goal, data, prm, here)
+    v = here.copy()
+    for i in range(d):
+        target[i] = position[i]
+    h = distance / substeps
+    for _ in range(substeps):
+        n = 0.0
+        to_goal = 0.0
+        for i in range(d):
+            n += v[i] * v[i]
+            to_goal += (goal[i] - target[i]) ** 2
+        n = math.sqrt(n)
+        to_goal = math.sqrt(to_goal)
+        if n <= 1e-12 or to_goal <= 1e-9:
+            break
+        step = min(h, to_goal)
+        for i in range(d):
+            target[i] += v[i] / n * step
+        ubar_point_into(target, goal, data, prm, v)
+    n = 0.0
+    for i in range(d):
+        n += v[i] * v[i]
+    n = math.sqrt(n)
+    if n > 1e-12:
+        for i in range(d):
+            direction[i] = v[i] / n
+        return
+    ng = 0.0
+    for i in range(d):
+        ng += (goal[i] - position[i]) ** 2
+    ng = math.sqrt(ng)
+    for i in range(d):
+        direction[i] = (goal[i] - position[i]) / ng if ng > 0 else (1.0 if i == 0 else 0.0)
 
 
 def flow_lookahead(
@@ -22,7 +64,7 @@ def flow_lookahead(
     distance: float,
     substeps: int = 4,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Follow the flow ``distance`` metres from ``position``.
+    """Follow the flow ``distance`` metres from ``position`` (in ``substeps`` steps).
 
     Returns
     -------
@@ -31,26 +73,10 @@ def flow_lookahead(
     direction : (D,) unit direction of the flow at ``target`` (the path there)
     """
     d = position.shape[0]
-    here = np.empty(d)
-    ubar_point_into(position, goal, data, prm, here)
-    p = position.copy()
-    v = here.copy()
-    h = distance / substeps
-    for _ in range(substeps):
-        n = float(np.linalg.norm(v))
-        to_goal = float(np.linalg.norm(goal - p))
-        if n <= 1e-12 or to_goal <= 1e-9:
-            break
-        p = p + v / n * min(h, to_goal)
-        ubar_point_into(p, goal, data, prm, v)
-    n = float(np.linalg.norm(v))
-    if n > 1e-12:
-        direction = v / n
-    else:
-        g = goal - position
-        ng = float(np.linalg.norm(g))
-        direction = g / ng if ng > 0 else np.eye(d)[0]
-    return here, p, direction
+    here, target, direction = np.empty(d), np.empty(d), np.empty(d)
+    _lookahead(position, goal, data, prm, float(distance), int(substeps), here, target,
+               direction)
+    return here, target, direction
 
 
 @register("ifds")

@@ -17,7 +17,7 @@ from .. import tracking
 from ..errors import ScenarioError
 from ..flow import FlowParams
 from ..geometry import FloatArray
-from ..guidance import los_angles, los_angles_2d
+from ..guidance import los_angles_fast
 from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, Planner
 from ..planners.ifds import IFDSPlanner
@@ -194,14 +194,10 @@ def run_episode(
             if not cmd.feasible:
                 infeasible += 1
             if veh.model != "point":
-                if dims == 3:
-                    psi_d, theta_d = los_angles(
-                        pos, cmd.target, cmd.path_psi, cmd.path_theta, sc.tracker.lookahead_m,
-                        sc.tracker.lookahead_m,
-                    )
-                else:
-                    psi_d = los_angles_2d(pos, cmd.target, cmd.path_psi, sc.tracker.lookahead_m)
-                    theta_d = 0.0
+                psi_d, theta_d = los_angles_fast(
+                    pos, np.asarray(cmd.target, dtype=np.float64), cmd.path_psi,
+                    cmd.path_theta, sc.tracker.lookahead_m, sc.tracker.lookahead_m,
+                )
                 theta_d = _depth_guard(theta_d, float(state[2]) if dims == 3 else 0.0,
                                        sc.depth_limits_m)
                 r_cmd, q_cmd = tracker.step(
