@@ -344,7 +344,7 @@ def test_receding_or_static_relative_is_never_a_threat() -> None:
 
 # -- assess over many obstacles -------------------------------------------------------------
 
-CFG = ConeConfig(kappa=0.0)
+CFG = ConeConfig(kappa=0.0, margin_m=1.0)  # the numbers below assume a 1 m margin
 
 
 def test_static_obstacles_are_left_to_the_flow() -> None:
@@ -481,10 +481,10 @@ def test_assess_leaves_the_urgent_cone_and_is_translation_invariant(
     assume(all(np.linalg.norm(c) > 1e-3 for c in centres))
     obs = _obstacles(centres, vels)
     radii = np.full(len(centres), 1.5)
-    ev = assess(np.zeros(3), va, obs, radii, config=ConeConfig(), omega_max=0.2, speed=spd)
+    cfg = ConeConfig(margin_m=1.0)  # the 2.5 m cone radius below assumes a 1 m margin
+    ev = assess(np.zeros(3), va, obs, radii, config=cfg, omega_max=0.2, speed=spd)
     obs2 = _obstacles([c + np.asarray(shift) for c in centres], vels)
-    ev2 = assess(np.asarray(shift), va, obs2, radii, config=ConeConfig(), omega_max=0.2,
-                 speed=spd)
+    ev2 = assess(np.asarray(shift), va, obs2, radii, config=cfg, omega_max=0.2, speed=spd)
     assert (ev is None) == (ev2 is None)
     if ev is None or ev2 is None:
         return

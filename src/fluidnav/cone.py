@@ -221,7 +221,10 @@ def _cones(
     vbc = _dot(vb2, edges)
     disc_k = vbc * vbc - _dot(vb, vb)[..., None] + _dot(va, va)[..., None]
     k = -vbc + np.sqrt(np.maximum(disc_k, 0.0))
-    feasible = (disc_k >= 0.0) & (k >= 0.0)
+    # k = 0 puts V_A' = V_B: no relative motion, so no direction on the edge; and with equal
+    # speeds k is 0 up to rounding, whose sign must not decide (it flipped under rotations)
+    k_tol = 1e-9 * (np.sqrt(_dot(va, va)) + np.sqrt(_dot(vb, vb)))[..., None]
+    feasible = (disc_k >= 0.0) & (k > k_tol)
     vel = vb2 + k[..., None] * edges
     ref = va if v_ref is None else v_ref
     turn = _angle_between(ref[..., None, :], vel)
