@@ -93,7 +93,7 @@ class ConeConfig:
 
     enabled: bool = True
     kappa: float = 1.0 / 3.0
-    margin_m: float = 2.0
+    margin_m: float = 3.0
     lookahead_s: float = 5.0
     turn_measure: TurnMeasure = "edge"
 
