@@ -640,7 +640,7 @@ class PointPath:
 
 
 @njit(cache=True)
-def _min_gamma_ratio(
+def _entered(
     q: FloatArray, obs: FloatArray, h: float, ref: FloatArray, x: FloatArray, gl: FloatArray
 ) -> int:  # pragma: no cover - compiled
     """Index of an obstacle (moved by ``velocity * h``) that ``q`` has entered, or -1.
@@ -705,14 +705,14 @@ def point_step_into(
             h = min(rest, dt / (1 << m))
             for i in range(d):
                 cand[i] = q[i] + v[i] * h
-            if _min_gamma_ratio(cand, sub, h, ref, x, gl) < 0:
+            if _entered(cand, sub, h, ref, x, gl) < 0:
                 ok = True
                 break
         if not ok:
             guarded += 1
             # remove the inward normal components of the envelopes entered, then check
             for _ in range(4):
-                k = _min_gamma_ratio(cand, sub, h, ref, x, gl)
+                k = _entered(cand, sub, h, ref, x, gl)
                 if k < 0:
                     ok = True
                     break

@@ -13,6 +13,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from typing import Any
 
+from ..errors import ScenarioError
 from ..metrics import episode_metrics
 from ..sim.config import Scenario
 from ..sim.episode import run_episode
@@ -45,8 +46,6 @@ METHODS: dict[str, Callable[[Scenario], Scenario]] = {
 
 def with_method(scenario: Scenario, method: str) -> Scenario:
     """The scenario run by ``method`` (a key of :data:`METHODS`)."""
-    from ..errors import ScenarioError
-
     if method not in METHODS:
         raise ScenarioError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
     return METHODS[method](scenario)
@@ -77,8 +76,6 @@ def compare(
 
     ``workers > 1`` runs them in that many local processes (the results are the same).
     """
-    from ..errors import ScenarioError
-
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise ScenarioError(f"method: must be one of {', '.join(METHODS)}, got {unknown[0]!r}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -82,7 +82,6 @@ class Command:
     params: FlowParams | None = None
     feasible: bool = True
     flow: FloatArray | None = None
-    extra: dict[str, float] = field(default_factory=dict)
 
 
 @runtime_checkable

@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .. import tracking
-from ..errors import ScenarioError
+from ..errors import PlannerError, ScenarioError
 from ..flow import FlowParams
 from ..geometry import FloatArray
 from ..guidance import los_angles_fast
@@ -208,7 +208,8 @@ def run_episode(
             mode[j], target[j] = cmd.mode, cmd.target
             threat[j] = known_idx[cmd.threat] if cmd.threat >= 0 else -1
         if veh.model == "point":
-            assert cmd.flow is not None
+            if cmd.flow is None:
+                raise PlannerError(f"{planner.name}: the point vehicle needs Command.flow")
             state = point_step(state, cmd.flow if current is None else cmd.flow + current, dt)
             cmd = None  # the point vehicle re-reads the flow every step
         else:

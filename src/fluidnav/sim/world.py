@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from numba import njit
@@ -195,6 +196,4 @@ def _stack(obstacles: Sequence[Obstacle], dims: int) -> FloatArray:
 
 
 def _always(o: Obstacle) -> Obstacle:
-    from dataclasses import replace
-
     return replace(o, appear_at=None)
