@@ -180,7 +180,9 @@ def test_cruise_prediction_matches_slow_path(
     for i, (rho0, sigma0, theta) in enumerate(cands):
         params = BASE.replace(rho0=rho0, sigma0=sigma0, theta=theta)
         ref = slow_cruise_path(START, GOAL, oset, params, 1.0, 10)
-        np.testing.assert_allclose(s.paths[i], ref, rtol=0, atol=1e-8)
+        # 1e-6 m: the numba and numpy paths round |x|^8 differently (multiplication against
+        # pow), and ten 1.5 m steps along a cuboid's face amplify that to ~3e-8 m (Hypothesis)
+        np.testing.assert_allclose(s.paths[i], ref, rtol=0, atol=1e-6)
         cost, viol = slow_score(ref, oset, heading=heading, pitch=pitch, goal=GOAL, dt=1.0,
                                 depth=depth, w_s=2.5)
         assert s.cost[i] == pytest.approx(cost, rel=1e-8)
