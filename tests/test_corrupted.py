@@ -314,7 +314,11 @@ def test_the_corpus_is_reproducible_and_varied() -> None:
     assert len(CASES) == N_FILES
     kinds = {k for k, _, _ in CASES}
     assert len(kinds) == len(GENERATORS)
-    assert len({c for _, _, c in CASES}) > 0.75 * N_FILES
+    # some kinds have only a few forms (an empty file is one of a handful of blank strings,
+    # a file that is not UTF-8 one of two encodings): every kind varies, most files differ
+    for kind in kinds:
+        assert len({c for k, _, c in CASES if k == kind}) >= 2, kind
+    assert len({c for _, _, c in CASES}) > 0.7 * N_FILES
 
 
 def _check(kind: str, path: Path, code: int, stdout: str, stderr: str) -> None:

@@ -7,6 +7,7 @@ surfaces; exact cases (spheres, principal axes, points offset along a normal) pi
 from __future__ import annotations
 
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -237,7 +238,7 @@ def test_distance_to_the_cone_crease_and_apex() -> None:
 
 @pytest.mark.parametrize("name, axes, exps", SHAPES, ids=SHAPE_IDS)
 def test_distance_against_brute_force(name: str, axes: np.ndarray, exps: np.ndarray) -> None:
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))  # hash() changes every run
     dim = len(axes)
     inside = rng.uniform(-1.0, 1.0, (4, dim)) * axes * 0.6
     near = rng.uniform(-1.3, 1.3, (3, dim)) * axes
@@ -250,6 +251,27 @@ def test_distance_against_brute_force(name: str, axes: np.ndarray, exps: np.ndar
         assert (dp < 0.0) == inside_p
         assert abs(dp) <= ref + 1e-9  # never worse than a point of the surface
         assert abs(dp) == pytest.approx(ref, abs=1e-3), (name, p)
+
+
+def test_distance_to_a_thin_cone_against_its_meridian() -> None:
+    """Near the side of a 0.3 x 20 m cone, where the surface sampling is too coarse (it was off
+    by up to 5 mm), against the exact meridian distance: the cone is a surface of revolution,
+    rho(z) = R sqrt(1 - |z| / H), so the distance is a 1-D minimum over z."""
+    r_cone, h_cone = 0.3, 20.0
+    axes, exps = np.array([r_cone, r_cone, h_cone]), np.array([1.0, 1.0, 0.5])
+    rng = np.random.default_rng(37)
+    z = rng.uniform(-h_cone, h_cone, 40)
+    rho_s = r_cone * np.sqrt(1.0 - np.abs(z) / h_cone)
+    rho = np.abs(rho_s + rng.uniform(-0.02, 0.02, 40))
+    phi = rng.uniform(-math.pi, math.pi, 40)
+    pts = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+    zz = np.linspace(0.0, h_cone, 2_000_001)
+    meridian = r_cone * np.sqrt(1.0 - zz / h_cone)
+    d = surface_distance(pts, axes, exps)
+    for p, dp, rp in zip(pts, d, rho, strict=True):
+        ref = float(np.min(np.hypot(meridian - rp, zz - abs(p[2]))))
+        assert abs(float(dp)) == pytest.approx(ref, abs=1e-6)
+        assert (dp < 0.0) == (gamma_local(p, axes, exps) < 1.0)
 
 
 def test_distance_with_many_local_minima_inside() -> None:
