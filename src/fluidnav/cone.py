@@ -45,6 +45,7 @@ from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import PlannerError
@@ -58,6 +59,7 @@ __all__ = [
     "cone_geometry",
     "is_threat",
     "assess",
+    "predict_gaps",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -83,6 +85,11 @@ class ConeConfig:
         Added by :func:`assess` to every radius it is given.
     lookahead_s : float
         The guidance point lies ``speed * lookahead_s`` ahead along the chosen velocity.
+    horizon_s : float
+        How far ahead the turn-aware check (:func:`predict_gaps`) of the hybrid planner looks.
+    gap_m : float
+        The least predicted gap (m) between the vehicle and a moving obstacle's bounding
+        sphere that the hybrid planner accepts for its command; 0 switches the check off.
     turn_measure : {"edge", "relative"}
         What "the time the vehicle needs to turn out of the cone" measures. ``"edge"``
         (default): the turn of the vehicle's OWN velocity onto the nearest feasible cone edge
@@ -95,6 +102,8 @@ class ConeConfig:
     kappa: float = 1.0 / 3.0
     margin_m: float = 3.0
     lookahead_s: float = 5.0
+    horizon_s: float = 20.0
+    gap_m: float = 1.0
     turn_measure: TurnMeasure = "edge"
 
     def __post_init__(self) -> None:
@@ -104,6 +113,10 @@ class ConeConfig:
             raise PlannerError(f"cone.margin_m: must be finite and >= 0, got {self.margin_m}")
         if not (math.isfinite(self.lookahead_s) and self.lookahead_s > 0.0):
             raise PlannerError(f"cone.lookahead_s: must be finite and > 0, got {self.lookahead_s}")
+        if not (math.isfinite(self.horizon_s) and self.horizon_s > 0.0):
+            raise PlannerError(f"cone.horizon_s: must be finite and > 0, got {self.horizon_s}")
+        if not (math.isfinite(self.gap_m) and self.gap_m >= 0.0):
+            raise PlannerError(f"cone.gap_m: must be finite and >= 0, got {self.gap_m}")
         if self.turn_measure not in ("edge", "relative"):
             raise PlannerError(
                 f"cone.turn_measure: must be 'edge' or 'relative', got {self.turn_measure!r}"
@@ -630,3 +643,146 @@ def assess(
         t_first_contact_s=float(c.t_contact[i]),
         intrusion=float(intrusion[best]),
     )
+
+
+# -- turn-aware prediction -----------------------------------------------------------------
+
+
+@njit(cache=True, nogil=True)
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, nogil=True)
+def _predict_gaps(
+    p0: FloatArray, psi0: float, theta0: float, r0: float, q0: float, speed: float,
+    cand_psi: FloatArray, cand_theta: FloatArray, r_max: float, q_max: float,
+    tau_yaw: float, tau_pitch: float, centers: FloatArray, vels: FloatArray,
+    radii: FloatArray, horizon_s: float, dt: float, out_gap: FloatArray,
+    out_k: np.ndarray, out_t: FloatArray,
+) -> None:
+    n_steps = int(math.ceil(horizon_s / dt))
+    gain = 2.0  # 1/s: the commanded rate is gain * heading error, saturated
+    for c in range(cand_psi.shape[0]):
+        x, y, z = p0[0], p0[1], p0[2]
+        psi, theta, r, q = psi0, theta0, r0, q0
+        best = math.inf
+        best_k = -1
+        best_t = 0.0
+        for s in range(n_steps + 1):
+            t = s * dt
+            for k in range(centers.shape[0]):
+                dx = x - (centers[k, 0] + vels[k, 0] * t)
+                dy = y - (centers[k, 1] + vels[k, 1] * t)
+                dz = z - (centers[k, 2] + vels[k, 2] * t)
+                g = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[k]
+                if g < best:
+                    best, best_k, best_t = g, k, t
+            # the vehicle: rates lag their saturated commands, as in the kinematic model
+            r_c = min(r_max, max(-r_max, gain * _wrap(cand_psi[c] - psi)))
+            r += (r_c - r) * min(1.0, dt / tau_yaw)
+            psi += r * dt
+            q_c = min(q_max, max(-q_max, gain * (cand_theta[c] - theta)))
+            q += (q_c - q) * min(1.0, dt / tau_pitch)
+            theta += q * dt
+            ct = math.cos(theta)
+            x += speed * ct * math.cos(psi) * dt
+            y += speed * ct * math.sin(psi) * dt
+            z -= speed * math.sin(theta) * dt
+        out_gap[c] = best
+        out_k[c] = best_k
+        out_t[c] = best_t
+
+
+def predict_gaps(
+    position: ArrayLike,
+    heading: float,
+    pitch: float,
+    speed: float,
+    cand_heading: ArrayLike,
+    cand_pitch: ArrayLike,
+    centers: ArrayLike,
+    velocities: ArrayLike,
+    radii: ArrayLike,
+    *,
+    r_max: float,
+    q_max: float,
+    yaw_rate: float = 0.0,
+    pitch_rate: float = 0.0,
+    tau_yaw_s: float = 0.5,
+    tau_pitch_s: float = 0.5,
+    horizon_s: float = 20.0,
+    dt_s: float = 0.5,
+) -> tuple[FloatArray, np.ndarray, FloatArray]:
+    """How close the vehicle comes to moving spheres if it turns onto each candidate heading.
+
+    For each candidate ``(cand_heading[c], cand_pitch[c])`` the vehicle turns towards it at
+    its rate limits (a saturated proportional command, lagged with the vehicle's time
+    constants) and holds it at constant ``speed``, while every obstacle keeps its velocity.
+    The gap is ``||p_A(t) - p_B(t)|| - radius``; its minimum over ``[0, horizon_s]`` and over
+    the obstacles is returned with the obstacle that sets it and when.
+
+    This is what the cone test alone does not see: a velocity outside every cone is safe only
+    if the vehicle gets onto it before the cone's obstacle arrives.
+
+    Parameters
+    ----------
+    position : array_like, (D,)
+    heading, pitch, speed : float
+        Now (rad, rad, m/s); ``pitch`` is ignored in 2-D.
+    cand_heading, cand_pitch : array_like, (C,)
+        Candidate headings and pitches (rad).
+    centers, velocities : array_like, (K, D)
+    radii : array_like, (K,)
+        Radii of the spheres (m).
+    r_max, q_max : float
+        Yaw and pitch rate limits (rad/s).
+    yaw_rate, pitch_rate : float
+        The rates now (rad/s).
+    tau_yaw_s, tau_pitch_s : float
+        First-order lag of the rates (s).
+    horizon_s, dt_s : float
+
+    Returns
+    -------
+    gap : ndarray, (C,)
+        Minimum gap (m); ``inf`` with no obstacle.
+    obstacle : ndarray of int, (C,)
+        Row of the obstacle that sets it (-1 with none).
+    t : ndarray, (C,)
+        When (s from now).
+
+    Examples
+    --------
+    >>> gap, k, t = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0, 1.2], [0.0, 0.0],
+    ...                          [[30.0, 0, 0]], [[-0.5, 0, 0]], [4.0], r_max=0.26, q_max=0.17)
+    >>> bool(gap[0] < 0), bool(gap[1] > 0)  # straight on hits it; turning 70 deg clears it
+    (True, True)
+    """
+    p = _vector("position", position)
+    dim = p.shape[0]
+    ch = np.ascontiguousarray(cand_heading, dtype=np.float64).ravel()
+    cp = np.ascontiguousarray(cand_pitch, dtype=np.float64).ravel()
+    if ch.shape != cp.shape:
+        raise PlannerError(f"cand_pitch: must have shape {ch.shape}, got {cp.shape}")
+    ctr = np.ascontiguousarray(centers, dtype=np.float64).reshape(-1, dim)
+    vel = np.ascontiguousarray(velocities, dtype=np.float64).reshape(-1, dim)
+    rad = np.ascontiguousarray(radii, dtype=np.float64).ravel()
+    if vel.shape != ctr.shape or rad.shape != (ctr.shape[0],):
+        raise PlannerError(
+            f"velocities, radii: must match centers {ctr.shape}, got {vel.shape}, {rad.shape}"
+        )
+    if dim == 2:
+        p = np.append(p, 0.0)
+        ctr = np.hstack([ctr, np.zeros((ctr.shape[0], 1))])
+        vel = np.hstack([vel, np.zeros((vel.shape[0], 1))])
+    gap = np.empty(ch.shape[0])
+    k = np.empty(ch.shape[0], dtype=np.int64)
+    t = np.empty(ch.shape[0])
+    _predict_gaps(p, float(heading), float(pitch) if dim == 3 else 0.0, float(yaw_rate),
+                  float(pitch_rate) if dim == 3 else 0.0, _positive("speed", speed), ch,
+                  cp if dim == 3 else np.zeros_like(cp), _positive("r_max", r_max),
+                  _positive("q_max", q_max), _positive("tau_yaw_s", tau_yaw_s),
+                  _positive("tau_pitch_s", tau_pitch_s), ctr, vel, rad,
+                  _positive("horizon_s", horizon_s), _positive("dt_s", dt_s), gap, k, t)
+    return gap, k, t
