@@ -39,6 +39,7 @@ class Observation:
     obstacles : ObstacleSet
         The planning envelopes of the obstacles the sensor sees, with their velocities.
     depth_limits : (min, max) m or None
+    yaw_rate, pitch_rate : float, rad/s, the body rates now (0 when unknown)
     """
 
     t: float
@@ -50,6 +51,8 @@ class Observation:
     goal: FloatArray
     obstacles: ObstacleSet
     depth_limits: tuple[float, float] | None = None
+    yaw_rate: float = 0.0
+    pitch_rate: float = 0.0
 
     @property
     def dims(self) -> int:

@@ -20,16 +20,25 @@ bow.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from ..cone import ConeConfig, assess, cone_geometry
+from ..cone import ConeConfig, assess, cone_geometry, predict_gaps
 from ..flow import FlowParams
 from ..geometry import bounding_radius
+from ..obstacles import ObstacleSet
 from .base import Command, Observation, Planner, register
 from .ifds import IFDSPlanner, flow_lookahead
 
 __all__ = ["HybridPlanner"]
+
+
+class _Near(NamedTuple):
+    rows: np.ndarray  # rows in the observation's ObstacleSet
+    centers: np.ndarray
+    velocities: np.ndarray
+    radii: np.ndarray
 
 
 @register("hybrid")
@@ -64,6 +73,11 @@ class HybridPlanner:
         omega_max: float = math.radians(10.0),
         recover_angle: float = math.radians(10.0),
         hold_angle: float = math.radians(10.0),
+        r_max: float | None = None,
+        q_max: float | None = None,
+        theta_max: float = math.radians(30.0),
+        tau_yaw_s: float = 0.5,
+        tau_pitch_s: float = 0.5,
         dims: int | None = None,
     ) -> None:
         if base is None:
@@ -75,7 +89,13 @@ class HybridPlanner:
         self.omega_max = omega_max
         self.recover_angle = recover_angle
         self.hold_angle = hold_angle
+        self.r_max = omega_max if r_max is None else r_max
+        self.q_max = omega_max if q_max is None else q_max
+        self.theta_max = theta_max
+        self.tau_yaw_s = tau_yaw_s
+        self.tau_pitch_s = tau_pitch_s
         self.lookahead_m = getattr(base, "lookahead_m", 5.0)
+        self._aim: np.ndarray | None = None  # the last direction the turn check chose
         self._mode = "track"
         self._evading: str | None = None  # id of the obstacle being evaded
         self._side: np.ndarray | None = None  # the side it is passed on (unit, normal to r)
@@ -86,6 +106,7 @@ class HybridPlanner:
         self._mode = "track"
         self._evading = None
         self._side = None
+        self._aim = None
 
     @staticmethod
     def _side_of(edge_dir: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -171,6 +192,92 @@ class HybridPlanner:
         score = np.where(intr == 0.0, to_v + 0.3 * to_d, 10.0 + intr)
         return np.asarray(cands[int(np.argmin(score))])
 
+    def _angles(self, u: np.ndarray) -> tuple[float, float]:
+        psi = math.atan2(float(u[1]), float(u[0]))
+        theta = math.atan2(-float(u[2]), math.hypot(float(u[0]), float(u[1]))) if (
+            self.dims == 3) else 0.0
+        return psi, max(-self.theta_max, min(self.theta_max, theta))
+
+    def _unit(self, psi: float, theta: float) -> np.ndarray:
+        if self.dims == 3:
+            return np.array([math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
+                             -math.sin(theta)])
+        return np.array([math.cos(psi), math.sin(psi)])
+
+    def _near_moving(self, ob: Observation, radii: np.ndarray) -> _Near | None:
+        """The moving obstacles that could come within ``cone.gap_m`` in ``cone.horizon_s``."""
+        cfg = self.cone
+        oset = ob.obstacles
+        if cfg.gap_m <= 0.0 or not len(oset):
+            return None
+        moving = np.flatnonzero(np.any(oset.velocities != 0.0, axis=1))
+        if moving.size == 0:
+            return None
+        p = np.asarray(ob.position, dtype=np.float64)
+        pb, vb, rad = oset.centers[moving], oset.velocities[moving], radii[moving]
+        reach = (ob.speed + np.linalg.norm(vb, axis=1)) * cfg.horizon_s + cfg.gap_m
+        near = np.linalg.norm(pb - p, axis=1) - rad < reach
+        if not near.any():
+            return None
+        return _Near(moving[near], pb[near], vb[near], rad[near])
+
+    def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+        gap, k, _ = predict_gaps(
+            ob.position, ob.heading, ob.pitch, ob.speed, c_psi, c_theta, near.centers,
+            near.velocities, near.radii, r_max=self.r_max, q_max=self.q_max,
+            yaw_rate=ob.yaw_rate, pitch_rate=ob.pitch_rate, tau_yaw_s=self.tau_yaw_s,
+            tau_pitch_s=self.tau_pitch_s, horizon_s=self.cone.horizon_s,
+        )
+        return gap, near.rows[k]
+
+    def _turn_check(self, ob: Observation, want: np.ndarray, near: _Near
+                    ) -> tuple[np.ndarray, int] | None:
+        """None if turning onto ``want`` keeps clear of every moving obstacle, else a way that does.
+
+        The cone test looks at velocities only: a velocity outside every cone is useless if a
+        second obstacle arrives while the vehicle is still turning onto it. Here the vehicle's
+        turn (rate limits and lags) onto ``want`` and onto candidate headings is predicted
+        against every moving obstacle's bounding sphere for ``cone.horizon_s``
+        (:func:`~fluidnav.cone.predict_gaps`). When ``want`` comes nearer than ``cone.gap_m``,
+        the candidate that keeps that gap and is closest to ``want`` (and to the last choice,
+        so that the side does not flip) wins; if none keeps it, the one of largest gap.
+        Returns the unit direction and the row of the obstacle ``want`` comes too near.
+        """
+        psi_w, theta_w = self._angles(want)
+        need = self.cone.gap_m
+        gap_w, rows_w = self._gaps(ob, near, np.array([psi_w]), np.array([theta_w]))
+        if gap_w[0] >= need:
+            self._aim = None
+            return None
+        yaw = ob.heading + np.radians(np.arange(-180.0, 180.0, 10.0))
+        if self.dims == 3:
+            lim = math.degrees(self.theta_max) - 5.0
+            pitch = np.radians(np.clip([-20.0, -10.0, 0.0, 10.0, 20.0], -lim, lim))
+            mesh_y, mesh_p = np.meshgrid(yaw, pitch)
+            c_psi, c_theta = mesh_y.ravel(), mesh_p.ravel()
+            units = np.stack([np.cos(c_theta) * np.cos(c_psi), np.cos(c_theta) * np.sin(c_psi),
+                              -np.sin(c_theta)], axis=1)
+        else:
+            c_psi = yaw
+            c_theta = np.zeros_like(c_psi)
+            units = np.stack([np.cos(c_psi), np.sin(c_psi)], axis=1)
+        gap, _ = self._gaps(ob, near, c_psi, c_theta)
+        w = want / max(float(np.linalg.norm(want)), 1e-12)
+        score = np.arccos(np.clip(units @ w, -1.0, 1.0))
+        if self._aim is not None:
+            score = score + 0.5 * np.arccos(np.clip(units @ self._aim, -1.0, 1.0))
+        ok = gap >= need
+        if ok.any():
+            best = int(np.argmin(np.where(ok, score, np.inf)))
+        else:
+            best = int(np.argmax(gap))
+            if gap[best] <= gap_w[0]:
+                best = -1  # nothing does better than what was wanted
+        aim = units[best] if best >= 0 else w
+        self._aim = aim
+        return aim, int(rows_w[0])
+
     def plan(self, observation: Observation) -> Command:
         """The flow's proposal, overridden by the cone layer while a threat holds."""
         ob = observation
@@ -206,40 +313,58 @@ class HybridPlanner:
             threat = -1
             self._evading = None
             self._side = None
+        p = np.asarray(ob.position, dtype=np.float64)
+        params = proposal.params if proposal.params is not None else FlowParams(speed=ob.speed)
         if threat >= 0:
-            self._mode = "evade"
+            mode = "evade"
             v = self._clear_of_all(ob, v, radii, proposal.direction)
             n = float(np.linalg.norm(v))
-            aim = v / n if n > 0 else proposal.direction
-            # the flow towards the guidance point: still bent round every other obstacle
-            guide = np.asarray(ob.position, dtype=np.float64) + aim * (
-                self.speed * self.cone.lookahead_s)
-            params = proposal.params if proposal.params is not None else FlowParams(
-                speed=ob.speed)
-            flow, target, path_dir = flow_lookahead(
-                np.asarray(ob.position, dtype=np.float64), guide,
-                np.ascontiguousarray(oset.data), params.array, self.lookahead_m,
-            )
-            fn = float(np.linalg.norm(flow))
-            direction = flow / fn if fn > 1e-9 * ob.speed else aim
-            psi_t = math.atan2(path_dir[1], path_dir[0])
-            theta_t = (
-                math.atan2(-path_dir[2], math.hypot(path_dir[0], path_dir[1]))
-                if self.dims == 3 else 0.0
-            )
-            return Command(
-                direction=direction, target=target,
-                path_psi=psi_t, path_theta=theta_t, mode="evade", threat=threat,
-                params=proposal.params, feasible=proposal.feasible, flow=proposal.flow,
-            )
-        if self._mode in ("evade", "recover"):
-            heading = np.asarray(ob.velocity, dtype=np.float64)
-            hn = float(np.linalg.norm(heading))
-            cos_err = float(heading @ proposal.direction) / hn if hn > 0 else 1.0
-            aligned = math.acos(max(-1.0, min(1.0, cos_err))) <= self.recover_angle
-            self._mode = "track" if aligned else "recover"
+            direction, target, path_dir = self._towards(
+                p, v / n if n > 0 else proposal.direction, oset, params)
+            psi_t, theta_t = self._angles(path_dir)
+        else:
+            direction, target = proposal.direction, proposal.target
+            psi_t, theta_t = proposal.path_psi, proposal.path_theta
+            mode = "track"
+            if self._mode in ("evade", "recover"):
+                heading = np.asarray(ob.velocity, dtype=np.float64)
+                hn = float(np.linalg.norm(heading))
+                cos_err = float(heading @ proposal.direction) / hn if hn > 0 else 1.0
+                aligned = math.acos(max(-1.0, min(1.0, cos_err))) <= self.recover_angle
+                mode = "track" if aligned else "recover"
+        near = self._near_moving(ob, radii) if self.cone.enabled else None
+        if near is not None:
+            checked = self._turn_check(ob, np.asarray(target, dtype=np.float64) - p, near)
+            if checked is not None:
+                aim, blocker = checked
+                direction, target, path_dir = self._towards(p, aim, oset, params)
+                gap, _ = self._gaps(ob, near, *map(np.atleast_1d, self._angles(target - p)))
+                if gap[0] < self.cone.gap_m:  # the flow bends it back: take the aim itself
+                    direction, target, path_dir = aim, p + aim * self.lookahead_m, aim
+                psi_t, theta_t = self._angles(path_dir)
+                mode = "evade"
+                threat = threat if threat >= 0 else blocker
+        else:
+            self._aim = None
+        self._mode = mode
         return Command(
-            direction=proposal.direction, target=proposal.target, path_psi=proposal.path_psi,
-            path_theta=proposal.path_theta, mode=self._mode, params=proposal.params,
-            feasible=proposal.feasible, flow=proposal.flow,
+            direction=direction, target=target, path_psi=psi_t, path_theta=theta_t, mode=mode,
+            threat=threat, params=proposal.params, feasible=proposal.feasible,
+            flow=proposal.flow,
         )
+
+    def _towards(self, p: np.ndarray, aim: np.ndarray, oset: ObstacleSet, params: FlowParams
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The flow towards the guidance point ahead along ``aim``, bent round static obstacles.
+
+        The moving ones are left to the cone layer and the turn check: near a moving obstacle
+        the flow towards a guidance point beside it swings by up to 180 deg from cycle to
+        cycle.
+        """
+        guide = p + aim * (self.speed * self.cone.lookahead_s)
+        static = np.ascontiguousarray(oset.data[~np.any(oset.velocities != 0.0, axis=1)])
+        flow, target, path_dir = flow_lookahead(p, guide, static, params.array,
+                                                self.lookahead_m)
+        fn = float(np.linalg.norm(flow))
+        direction = flow / fn if fn > 1e-9 * self.speed else aim
+        return direction, target, path_dir

@@ -296,6 +296,12 @@ KEYS: dict[type, dict[str, FileKey]] = {
                             constraints=_NONNEG),
         "lookahead_s": FileKey("lookahead_s", "The guidance point lies speed x lookahead_s ahead "
                                "along the chosen velocity, s.", constraints=_POS),
+        "horizon_s": FileKey("horizon_s", "How far ahead the turn-aware check predicts the "
+                             "vehicle turning onto its command against every moving "
+                             "obstacle, s.", constraints=_POS),
+        "gap_m": FileKey("gap_m", "Least predicted gap to a moving obstacle's bounding sphere "
+                         "the hybrid planner accepts for its command, m (0: no check).",
+                         constraints=_NONNEG),
         "turn_measure": FileKey("turn_measure", "What the not-too-early rule measures: 'edge' "
                                 "the turn of the own velocity onto the nearest feasible cone "
                                 "edge, 'relative' the turn of the relative velocity (beta - "

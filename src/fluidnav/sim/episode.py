@@ -57,6 +57,8 @@ def make_planner(scenario: Scenario) -> Planner:
             base, p.cone, speed=v.speed_mps,
             omega_max=min(v.max_yaw_rate, v.max_pitch_rate) if scenario.dims == 3
             else v.max_yaw_rate,
+            r_max=v.max_yaw_rate, q_max=v.max_pitch_rate, theta_max=v.max_pitch,
+            tau_yaw_s=v.yaw_time_constant_s, tau_pitch_s=v.pitch_time_constant_s,
         )
     raise ScenarioError(f"planner.name: must be 'ifds' or 'hybrid', got {p.name!r}")
 
@@ -190,6 +192,7 @@ def run_episode(
                 t=t, position=pos.copy(), velocity=vel, heading=float(state[PSI]),
                 pitch=float(state[THETA]), speed=veh.speed_mps, goal=route[wp],
                 obstacles=oset, depth_limits=sc.depth_limits_m,
+                yaw_rate=float(state[R]), pitch_rate=float(state[Q]),
             ))
             if not cmd.feasible:
                 infeasible += 1
