@@ -159,3 +159,21 @@ def test_world_clearance_matches_every_obstacle() -> None:
 
 def test_every_planner_is_registered() -> None:
     assert {"ifds", "hybrid"} <= set(PLANNERS)
+
+
+@pytest.mark.parametrize("dims", [2, 3])
+@pytest.mark.parametrize("name", ["ifds", "hybrid"])
+def test_a_goal_inside_the_turning_circle_is_reached_not_orbited(
+    name: str, dims: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A goal 4 m abeam, inside the 5.7 m turning circle: run on, turn, arrive."""
+    from fluidnav.planners.ifds import IFDSPlanner
+
+    sc = Scenario(dims=dims, start=(0.0, 0.0, 10.0)[:dims], goal=(0.0, 4.0, 10.0)[:dims],
+                  t_max_s=120.0, planner=PlannerConfig(name=name))
+    r = run_episode(sc)
+    assert r.status == "reached"
+    assert r.t[-1] < 40.0
+    # steering straight at it, the vehicle circles the goal for ever
+    monkeypatch.setattr(IFDSPlanner, "_goal_in_turn_circle", lambda self, ob: False)
+    assert run_episode(sc).status == "timeout"

@@ -115,6 +115,7 @@ class IFDSPlanner:
         self.flow = flow
         self.dims = dims
         self.lookahead_m = lookahead_m
+        self.r_max = r_max
         self.optimizer: RollingOptimizer | None = None
         if rolling is not None and rolling.enabled:
             self.optimizer = RollingOptimizer(
@@ -128,6 +129,17 @@ class IFDSPlanner:
         if self.optimizer is not None:
             self.optimizer.reset()
         self._last_dir = None
+
+    def _goal_in_turn_circle(self, ob: Observation) -> bool:
+        """Is the goal, seen from above, inside one of the vehicle's two turning circles?"""
+        rel = np.asarray(ob.goal, dtype=np.float64)[:2] - np.asarray(ob.position)[:2]
+        radius = ob.speed / self.r_max
+        if float(rel @ rel) > 4.0 * radius * radius:
+            return False
+        c, s = math.cos(ob.heading), math.sin(ob.heading)
+        side = -s * rel[0] + c * rel[1]  # to starboard (+) or port (-)
+        ahead = c * rel[0] + s * rel[1]
+        return bool(ahead * ahead + (abs(side) - radius) ** 2 < radius * radius)
 
     def plan(self, observation: Observation) -> Command:
         """Head along the flow at the look-ahead point."""
@@ -152,6 +164,13 @@ class IFDSPlanner:
         else:
             direction = path_dir
         self._last_dir = direction
+        if self._goal_in_turn_circle(ob):
+            # a goal inside the turning circle is orbited for ever: run on straight until the
+            # vehicle can turn onto it
+            ahead = np.asarray(ob.velocity, dtype=np.float64)
+            ahead = ahead / max(float(np.linalg.norm(ahead)), 1e-12)
+            target = np.asarray(ob.position, dtype=np.float64) + ahead * self.lookahead_m
+            path_dir = ahead
         psi_t = math.atan2(path_dir[1], path_dir[0])
         theta_t = (
             math.atan2(-path_dir[2], math.hypot(path_dir[0], path_dir[1]))
