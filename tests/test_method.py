@@ -12,7 +12,7 @@ from fluidnav.bench.suite import with_method
 from fluidnav.metrics import episode_metrics
 from fluidnav.scenarios.generate import moving_encounters
 from fluidnav.scenarios.load import builtin_names, load_builtin
-from fluidnav.sim.config import VehicleConfig
+from fluidnav.sim.config import Scenario, VehicleConfig
 from fluidnav.sim.episode import run_episode
 
 BUILTINS = builtin_names()
@@ -59,38 +59,45 @@ def test_sudden_obstacle_needs_the_rolling_optimiser() -> None:
     assert full["min_clearance_m"] > 0
 
 
-def _encounter(args: tuple[int, int]) -> tuple[int, str, float]:
-    seed, index = args
-    sc = moving_encounters(seed, index + 1)[index]
-    r = run_episode(with_method(sc, "hybrid"))
-    return index, r.status, float(np.min(r.clearance))
+def _encounter(scenario: Scenario) -> tuple[str, float]:
+    r = run_episode(with_method(scenario, "hybrid"))
+    return r.status, float(np.min(r.clearance))
 
 
-# scenes that once collided, pinned after the fix (seed, index)
-PINNED = [(7, 9), (7, 12), (7, 13), (7, 28), (7, 55), (7, 84), (7, 100), (7, 142), (7, 156),
-          (7, 227), (7, 231), (7, 241), (7, 246), (7, 249), (7, 260), (7, 275)]
-# scenes that still graze an obstacle (3 of 300 with seed 7, clearance -0.0 to -0.18 m): while
-# one obstacle is evaded a second closes the way; see the README's known limits
-# (and 1 of the 40 sampled with seed 11)
-KNOWN_FAILURES = [(7, 102), (7, 215), (7, 218), (11, 2)]
+# the issue's 300 scenes, and scenes of another seed that once went wrong, pinned after the fix
+# (seed 11: scene 2 collided before the turn-aware check, scene 17 timed out racing a fast
+# crossing obstacle before the evasion stopped bending round moving envelopes)
+ENCOUNTERS = (7, 300)
+PINNED = [(11, 2), (11, 17)]
 
 
-def test_hybrid_never_collides_in_random_encounters() -> None:
-    """1 to 5 moving obstacles, each slower than the vehicle, seen >= 40 m away."""
-    jobs = [(11, i) for i in range(40) if (11, i) not in KNOWN_FAILURES] + PINNED
+def test_hybrid_never_collides_in_300_random_encounters() -> None:
+    """1 to 5 moving obstacles, each slower than the vehicle, seen >= 40 m away: all reached.
+
+    With seed 7, 19 of these 300 scenes collided at one time or another while the planner was
+    built (9, 12, 13, 28, 55, 84, 100, 102, 142, 156, 215, 218, 227, 231, 241, 246, 249, 260,
+    275); all of them are in this run.
+    """
+    scenes = moving_encounters(*ENCOUNTERS)
+    for seed, index in PINNED:
+        scenes.append(moving_encounters(seed, index + 1)[index])
     with ProcessPoolExecutor(max_workers=2) as pool:
-        results = list(pool.map(_encounter, jobs))
-    collided = [(job, s, c) for job, (_, s, c) in zip(jobs, results, strict=True)
-                if s == "collided"]
-    assert not collided
-    reached = sum(s == "reached" for _, s, _ in results)
-    assert reached >= 0.9 * len(jobs)
+        results = list(pool.map(_encounter, scenes, chunksize=8))
+    labels = [(ENCOUNTERS[0], i) for i in range(ENCOUNTERS[1])] + PINNED
+    failed = [(job, s, round(c, 2)) for job, (s, c) in zip(labels, results, strict=True)
+              if s != "reached" or c <= 0.0]
+    assert not failed
 
 
-@pytest.mark.xfail(strict=True, reason="known limit: evading one obstacle into a slow second")
-@pytest.mark.parametrize("job", KNOWN_FAILURES)
-def test_known_encounter_failures(job: tuple[int, int]) -> None:
-    assert _encounter(job)[1] != "collided"
+def test_the_turn_aware_check_is_what_keeps_these_clear() -> None:
+    """Seed 7, scenes 13, 55 and 215: without the check (gap_m = 0) the cone layer collides."""
+    scenes = moving_encounters(7, 216)
+    for index in (13, 55, 215):
+        sc = with_method(scenes[index], "hybrid")
+        off = replace(sc, planner=replace(sc.planner, cone=replace(sc.planner.cone, gap_m=0.0)))
+        assert run_episode(off).status == "collided", index
+        r = run_episode(sc)
+        assert r.status == "reached" and float(np.min(r.clearance)) > 1.0, index
 
 
 def test_encounters_are_what_they_claim() -> None:
