@@ -90,9 +90,9 @@ def test_hybrid_never_collides_in_300_random_encounters() -> None:
 
 
 def test_the_turn_aware_check_is_what_keeps_these_clear() -> None:
-    """Seed 7, scenes 13, 55 and 215: without the check (gap_m = 0) the cone layer collides."""
-    scenes = moving_encounters(7, 216)
-    for index in (13, 55, 215):
+    """Seed 7, scenes 1, 28 and 179: without the check (gap_m = 0) the cone layer collides."""
+    scenes = moving_encounters(7, 180)
+    for index in (1, 28, 179):
         sc = with_method(scenes[index], "hybrid")
         off = replace(sc, planner=replace(sc.planner, cone=replace(sc.planner.cone, gap_m=0.0)))
         assert run_episode(off).status == "collided", index

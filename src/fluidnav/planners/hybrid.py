@@ -10,11 +10,18 @@ Two rules keep an evasion steady (the paper recomputes the guidance point every 
 nothing of how the recomputation may flip): once the vehicle evades an obstacle it keeps
 evading it while the flow's proposal would still lead into that obstacle's cone widened by
 ``hold_angle`` (the plain geometric test, without the not-too-early rule that only decides
-when to START), and it keeps
-passing on the side it chose first while that edge is reachable. Without them, 3 of 60 random
-encounters ended in a collision: the timing rule let go of a threat too early, the flow turned
-the vehicle back, and the new cycle chose the other, now smaller, turn across the obstacle's
-bow.
+when to START), and it keeps passing on the side it chose first while that edge is reachable.
+Without them, 3 of 60 random encounters ended in a collision: the timing rule let go of a
+threat too early, the flow turned the vehicle back, and the new cycle chose the other, now
+smaller, turn across the obstacle's bow.
+
+Last, whatever the mode, the command is checked by predicting the vehicle's turn onto it
+(rate limits and lags) against every moving obstacle (:func:`~fluidnav.cone.predict_gaps`):
+the cone test looks at velocities only, and a velocity clear of every cone is no use if a
+second obstacle arrives while the vehicle is still turning. A command that comes within
+``cone.gap_m`` of a moving obstacle's bounding sphere in ``cone.horizon_s`` is replaced by the
+nearest heading that does not (``evade``). With the cone layer alone 4 of 300 random
+encounters collide; with the check none does (``tests/test_method.py``).
 """
 
 from __future__ import annotations
@@ -142,56 +149,6 @@ class HybridPlanner:
         vel = now.edge_velocities[best] if best is not None else now.chosen_velocity
         return k, np.asarray(vel, dtype=np.float64)
 
-    def _clear_of_all(self, ob: Observation, v: np.ndarray, radii: np.ndarray,
-                      desired: np.ndarray) -> np.ndarray:
-        """``v`` if it lies outside every moving obstacle's cone, else the nearest that does.
-
-        The cone layer picks the edge of the most urgent threat; with several threats that
-        edge can lead into another's cone. Candidates are headings within +-120 deg of the
-        current one (and pitches within +-20 deg in 3-D) at the cruise speed; the one clear of
-        every cone closest to ``v`` (then to ``desired``) wins, or the least intrusion.
-        """
-        oset = ob.obstacles
-        moving = np.flatnonzero(np.any(oset.velocities != 0.0, axis=1))
-        if moving.size == 0:
-            return v
-        p = np.asarray(ob.position, dtype=np.float64)
-        pb, vb = oset.centers[moving], oset.velocities[moving]
-        big_r = radii[moving] + self.cone.margin_m
-        r = pb - p
-        d = np.maximum(np.linalg.norm(r, axis=1), 1e-9)
-        beta = np.arcsin(np.minimum(1.0, big_r / d))
-
-        def intrusion(c: np.ndarray) -> np.ndarray:
-            vab = c[:, None, :] - vb[None, :, :]
-            along = np.einsum("mkd,kd->mk", vab, r) / d
-            speed = np.maximum(np.linalg.norm(vab, axis=2), 1e-12)
-            alpha = np.arccos(np.clip(along / speed, -1.0, 1.0))
-            t_hit = np.where(along > 0, (d - big_r) / np.maximum(along, 1e-12), np.inf)
-            inside = (along > 0) & (alpha < beta) & (t_hit < 60.0)
-            return np.asarray(np.sum(np.where(inside, beta - alpha, 0.0), axis=1))
-
-        if intrusion(v[None, :])[0] == 0.0:
-            return v
-        spd = float(np.linalg.norm(v)) or ob.speed
-        yaw = ob.heading + np.radians(np.arange(-120, 121, 10))
-        if self.dims == 3:
-            pitch = np.clip(ob.pitch + np.radians([-20.0, -10.0, 0.0, 10.0, 20.0]),
-                            -math.radians(60), math.radians(60))
-            mesh_y, mesh_p = np.meshgrid(yaw, pitch)
-            yy, pp = mesh_y.ravel(), mesh_p.ravel()
-            cands = spd * np.stack([np.cos(pp) * np.cos(yy), np.cos(pp) * np.sin(yy),
-                                    -np.sin(pp)], axis=1)
-        else:
-            cands = spd * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
-        cands = np.vstack([cands, desired[None, :] * spd])
-        intr = intrusion(cands)
-        unit = cands / spd
-        to_v = np.arccos(np.clip(unit @ (v / spd), -1, 1))
-        to_d = np.arccos(np.clip(unit @ desired, -1, 1))
-        score = np.where(intr == 0.0, to_v + 0.3 * to_d, 10.0 + intr)
-        return np.asarray(cands[int(np.argmin(score))])
-
     def _angles(self, u: np.ndarray) -> tuple[float, float]:
         psi = math.atan2(float(u[1]), float(u[0]))
         theta = math.atan2(-float(u[2]), math.hypot(float(u[0]), float(u[1]))) if (
@@ -317,7 +274,6 @@ class HybridPlanner:
         params = proposal.params if proposal.params is not None else FlowParams(speed=ob.speed)
         if threat >= 0:
             mode = "evade"
-            v = self._clear_of_all(ob, v, radii, proposal.direction)
             n = float(np.linalg.norm(v))
             direction, target, path_dir = self._towards(
                 p, v / n if n > 0 else proposal.direction, oset, params)
