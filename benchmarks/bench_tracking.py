@@ -8,6 +8,10 @@ Run: ``.venv/bin/python benchmarks/bench_tracking.py [--calls 5000]``
 - rate law: the compiled ``rate_law`` and the ``RateTracker.step`` around it.
 - cone: one ``cone.assess`` with 20 moving obstacles within 60 m, scenes drawn so that about
   half of the calls find a threat (the full path: edges, blocking check of both candidates).
+- turn check: one ``cone.predict_gaps`` over the hybrid planner's full candidate grid (36
+  headings x 5 pitches) against the same 20 moving obstacles, 20 s ahead at 0.5 s; and for the
+  one wanted heading alone (what the planner computes every cycle; the grid only when that
+  heading comes too near, first stopping each candidate once it is below the 1 m gap).
 
 Prints the median and 95th percentile in microseconds, one line each, on one core.
 """
@@ -25,7 +29,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 
 from _timing import each_call  # noqa: E402
-from fluidnav.cone import ConeConfig, assess  # noqa: E402
+from fluidnav.cone import ConeConfig, assess, predict_gaps  # noqa: E402
 from fluidnav.obstacles import ObstacleSet, sphere  # noqa: E402
 from fluidnav.tracking import (  # noqa: E402
     MPCTracker,
@@ -105,6 +109,28 @@ def bench_cone(calls: int, k: int = 20) -> tuple[np.ndarray, float]:
     return out, found / calls
 
 
+def bench_turn_check(calls: int, grid: bool, stop_below: float = -math.inf, k: int = 20
+                     ) -> np.ndarray:
+    rng = np.random.default_rng(3)
+    scenes = [cone_scene(rng, k) for _ in range(50)]
+    if grid:
+        yaw, pitch = np.meshgrid(np.radians(np.arange(-180.0, 180.0, 10.0)),
+                                 np.radians([-20.0, -10.0, 0.0, 10.0, 20.0]))
+        c_psi, c_theta = yaw.ravel(), pitch.ravel()
+    else:
+        c_psi, c_theta = np.array([0.1]), np.array([0.0])
+    out = np.empty(calls)
+    for j in range(-1, calls):  # the first call loads the compiled cache
+        s = scenes[j % len(scenes)]
+        t0 = time.perf_counter()
+        predict_gaps(np.zeros(3), 0.0, 0.0, 1.5, c_psi, c_theta, s.centers, s.velocities,
+                     s.semi_axes[:, 0], r_max=R_MAX, q_max=Q_MAX, yaw_rate=0.05,
+                     stop_below=stop_below)
+        if j >= 0:
+            out[j] = time.perf_counter() - t0
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--calls", type=int, default=5000)
@@ -125,6 +151,10 @@ def main() -> None:
                               TH_MAX), calls=a.calls))
     t, share = bench_cone(min(a.calls, 3000))
     line("cone.assess, 20 moving obstacles", t, f"   threat found in {share:.0%} of calls")
+    line("turn check, 1 heading, 20 moving", bench_turn_check(min(a.calls, 3000), grid=False))
+    line("turn check, 180 headings, 20 moving", bench_turn_check(min(a.calls, 1000), grid=True))
+    line("  the same, stopping below a 1 m gap", bench_turn_check(min(a.calls, 1000), grid=True,
+                                                                 stop_below=1.0))
 
 
 if __name__ == "__main__":

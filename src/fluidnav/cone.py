@@ -658,7 +658,7 @@ def _predict_gaps(
     p0: FloatArray, psi0: float, theta0: float, r0: float, q0: float, speed: float,
     cand_psi: FloatArray, cand_theta: FloatArray, r_max: float, q_max: float,
     tau_yaw: float, tau_pitch: float, centers: FloatArray, vels: FloatArray,
-    radii: FloatArray, horizon_s: float, dt: float, out_gap: FloatArray,
+    radii: FloatArray, horizon_s: float, dt: float, stop_below: float, out_gap: FloatArray,
     out_k: np.ndarray, out_t: FloatArray,
 ) -> None:
     n_steps = int(math.ceil(horizon_s / dt))
@@ -678,6 +678,8 @@ def _predict_gaps(
                 g = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[k]
                 if g < best:
                     best, best_k, best_t = g, k, t
+            if best < stop_below:
+                break  # this candidate has failed; how badly does not matter
             # the vehicle: rates lag their saturated commands, as in the kinematic model
             r_c = min(r_max, max(-r_max, gain * _wrap(cand_psi[c] - psi)))
             r += (r_c - r) * min(1.0, dt / tau_yaw)
@@ -713,6 +715,7 @@ def predict_gaps(
     tau_pitch_s: float = 0.5,
     horizon_s: float = 20.0,
     dt_s: float = 0.5,
+    stop_below: float = -math.inf,
 ) -> tuple[FloatArray, np.ndarray, FloatArray]:
     """How close the vehicle comes to moving spheres if it turns onto each candidate heading.
 
@@ -742,6 +745,10 @@ def predict_gaps(
     tau_yaw_s, tau_pitch_s : float
         First-order lag of the rates (s).
     horizon_s, dt_s : float
+    stop_below : float
+        A candidate's prediction stops as soon as its gap is below this (m): its gap is then
+        some value below ``stop_below``, not the minimum (faster when only the candidates
+        that keep a gap matter).
 
     Returns
     -------
@@ -784,5 +791,6 @@ def predict_gaps(
                   cp if dim == 3 else np.zeros_like(cp), _positive("r_max", r_max),
                   _positive("q_max", q_max), _positive("tau_yaw_s", tau_yaw_s),
                   _positive("tau_pitch_s", tau_pitch_s), ctr, vel, rad,
-                  _positive("horizon_s", horizon_s), _positive("dt_s", dt_s), gap, k, t)
+                  _positive("horizon_s", horizon_s), _positive("dt_s", dt_s),
+                  float(stop_below), gap, k, t)
     return gap, k, t

@@ -178,13 +178,13 @@ class HybridPlanner:
             return None
         return _Near(moving[near], pb[near], vb[near], rad[near])
 
-    def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
+    def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray,
+              stop_below: float = -math.inf) -> tuple[np.ndarray, np.ndarray]:
         gap, k, _ = predict_gaps(
             ob.position, ob.heading, ob.pitch, ob.speed, c_psi, c_theta, near.centers,
             near.velocities, near.radii, r_max=self.r_max, q_max=self.q_max,
             yaw_rate=ob.yaw_rate, pitch_rate=ob.pitch_rate, tau_yaw_s=self.tau_yaw_s,
-            tau_pitch_s=self.tau_pitch_s, horizon_s=self.cone.horizon_s,
+            tau_pitch_s=self.tau_pitch_s, horizon_s=self.cone.horizon_s, stop_below=stop_below,
         )
         return gap, near.rows[k]
 
@@ -219,7 +219,7 @@ class HybridPlanner:
             c_psi = yaw
             c_theta = np.zeros_like(c_psi)
             units = np.stack([np.cos(c_psi), np.sin(c_psi)], axis=1)
-        gap, _ = self._gaps(ob, near, c_psi, c_theta)
+        gap, _ = self._gaps(ob, near, c_psi, c_theta, stop_below=need)
         w = want / max(float(np.linalg.norm(want)), 1e-12)
         score = np.arccos(np.clip(units @ w, -1.0, 1.0))
         if self._aim is not None:
@@ -228,6 +228,7 @@ class HybridPlanner:
         if ok.any():
             best = int(np.argmin(np.where(ok, score, np.inf)))
         else:
+            gap, _ = self._gaps(ob, near, c_psi, c_theta)  # the full minima, to rank them
             best = int(np.argmax(gap))
             if gap[best] <= gap_w[0]:
                 best = -1  # nothing does better than what was wanted
@@ -294,7 +295,8 @@ class HybridPlanner:
             if checked is not None:
                 aim, blocker = checked
                 direction, target, path_dir = self._towards(p, aim, oset, params)
-                gap, _ = self._gaps(ob, near, *map(np.atleast_1d, self._angles(target - p)))
+                psi_f, theta_f = self._angles(target - p)
+                gap, _ = self._gaps(ob, near, np.array([psi_f]), np.array([theta_f]))
                 if gap[0] < self.cone.gap_m:  # the flow bends it back: take the aim itself
                     direction, target, path_dir = aim, p + aim * self.lookahead_m, aim
                 psi_t, theta_t = self._angles(path_dir)
