@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fluidnav.bench.suite import with_method
+from fluidnav.errors import ScenarioError
 from fluidnav.metrics import episode_metrics
 from fluidnav.scenarios.generate import moving_encounters
 from fluidnav.scenarios.load import builtin_names, load_builtin
@@ -89,6 +90,17 @@ def test_hybrid_never_collides_in_300_random_encounters() -> None:
     assert not failed
 
 
+def test_hybrid_never_collides_in_random_encounters_in_the_plane() -> None:
+    """The first 100 of those scenes seen from above (circles and ellipses, 2-D vehicle)."""
+    scenes = moving_encounters(ENCOUNTERS[0], 100, dims=2)
+    assert all(sc.dims == 2 for sc in scenes)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(_encounter, scenes, chunksize=8))
+    failed = [(i, s, round(c, 2)) for i, (s, c) in enumerate(results)
+              if s != "reached" or c <= 0.0]
+    assert not failed
+
+
 def test_the_turn_aware_check_is_what_keeps_these_clear() -> None:
     """Seed 7, scenes 1, 28 and 179: without the check (gap_m = 0) the cone layer collides."""
     scenes = moving_encounters(7, 180)
@@ -107,3 +119,10 @@ def test_encounters_are_what_they_claim() -> None:
             assert 0 < np.linalg.norm(o.velocity) < sc.vehicle.speed_mps
             assert np.linalg.norm(np.asarray(o.center) - np.asarray(sc.start)) >= 40.0
     assert isinstance(moving_encounters(3, 1)[0].vehicle, VehicleConfig)
+    # the plane version is the same draw seen from above
+    for a, b in zip(moving_encounters(3, 30), moving_encounters(3, 30, dims=2), strict=True):
+        assert b.dims == 2 and len(b.start) == 2 and len(a.obstacles) == len(b.obstacles)
+        for oa, ob in zip(a.obstacles, b.obstacles, strict=True):
+            assert ob.center == oa.center[:2] and ob.velocity == oa.velocity[:2]
+    with pytest.raises(ScenarioError, match="dims"):
+        moving_encounters(3, 1, dims=4)

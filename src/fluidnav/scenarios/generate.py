@@ -11,7 +11,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..obstacles import Obstacle, ellipsoid, sphere
+from ..errors import ScenarioError
+from ..obstacles import Obstacle, circle, ellipse, ellipsoid, sphere
 from ..sim.config import Scenario, VehicleConfig
 
 __all__ = ["moving_encounter", "moving_encounters"]
@@ -23,6 +24,7 @@ def moving_encounter(
     n_obstacles: int | None = None,
     length_m: float = 120.0,
     detect_m: float = 40.0,
+    dims: int = 3,
     base: Scenario | None = None,
 ) -> Scenario:
     """A straight transit crossed by one to five moving obstacles on collision courses.
@@ -32,7 +34,12 @@ def moving_encounter(
     most would hit), and is at least ``detect_m`` from the vehicle whenever the sensor first
     sees it (it starts at least that far, and nearer than the sensor range only if it starts
     in view).
+
+    ``dims=2`` gives the same scenes seen from above (circles and ellipses in the plane of
+    the start and goal): the random draws are the same, only the depth is dropped.
     """
+    if dims not in (2, 3):
+        raise ScenarioError(f"dims: must be 2 or 3, got {dims}")
     sc = base if base is not None else Scenario(vehicle=VehicleConfig())
     u = sc.vehicle.speed_mps
     start = np.array([0.0, 0.0, 20.0])
@@ -54,20 +61,28 @@ def moving_encounter(
             if np.linalg.norm(c0 - start) >= detect_m + 6.0 and 6.0 < c0[2] < 40.0:
                 break
         size = float(rng.uniform(1.0, 4.0))
+        yaw = math.atan2(vel[1], vel[0])
         if rng.random() < 0.5:
-            obstacles.append(sphere(tuple(c0), size, velocity=tuple(vel), id=f"m{i}"))
-        else:
-            yaw = math.atan2(vel[1], vel[0])
+            obstacles.append(
+                sphere(tuple(c0), size, velocity=tuple(vel), id=f"m{i}") if dims == 3 else
+                circle(tuple(c0[:2]), size, velocity=tuple(vel[:2]), id=f"m{i}"))
+        elif dims == 3:
             obstacles.append(ellipsoid(tuple(c0), (2.0 * size, size, size),
                                        orientation=(yaw, 0.0, 0.0), velocity=tuple(vel),
                                        id=f"m{i}"))
+        else:
+            obstacles.append(ellipse(tuple(c0[:2]), (2.0 * size, size),
+                                     orientation=(yaw, 0.0, 0.0), velocity=tuple(vel[:2]),
+                                     id=f"m{i}"))
+    if dims == 2:
+        start, goal = start[:2], goal[:2]
     return replace(
-        sc, name="moving-encounter", start=tuple(start), goal=tuple(goal),
+        sc, name="moving-encounter", dims=dims, start=tuple(start), goal=tuple(goal),
         t_max_s=3.0 * length_m / u, obstacles=tuple(obstacles),
     )
 
 
-def moving_encounters(seed: int, count: int, **kw: float) -> list[Scenario]:
+def moving_encounters(seed: int, count: int, **kw: float | int) -> list[Scenario]:
     """``count`` scenes of :func:`moving_encounter` from one seed."""
     rng = np.random.default_rng(seed)
     return [moving_encounter(rng, **kw) for _ in range(count)]  # type: ignore[arg-type]
