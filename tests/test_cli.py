@@ -431,3 +431,49 @@ def test_static_builtins_reach_their_goal(name: str) -> None:
     m = episode_metrics(run_episode(scenario))
     assert m["status"] == "reached", m
     assert m["min_clearance_m"] > 0
+
+
+@pytest.mark.parametrize(
+    "argv, expected",
+    [
+        (["compare", "--encounters", "3", "--dims", "4"],
+         "Invalid value for '--dims': Input should be less than or equal to 3, got 4"),
+        (["compare", "--workers=0"], "got 0"),
+        (["run", "--bogus"], "No such option: --bogus"),
+        (["nosuchcmd"], "No such command 'nosuchcmd'"),
+        (["run"], "Missing argument 'scenario'"),
+        (["compare", "sphere", "--encounters", "2"], "names: give scenario names or "
+         "--encounters, not both"),
+    ],
+)
+def test_console_script_usage_errors_are_one_line(
+    argv: list[str], expected: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: ") and expected in err, err
+
+
+def test_console_script_bare_shows_the_commands(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        cli.main([])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "Commands" in out and "compare" in out
+
+
+def test_compare_random_encounters_summary() -> None:
+    res = runner.invoke(cli.app, ["compare", "--encounters", "3", "--seed", "5", "--methods",
+                                  "ifds,hybrid", "--workers", "1", "--dims", "2"])
+    assert res.exit_code == 0, res.output
+    lines = res.output.strip().splitlines()
+    assert lines[0].startswith("| method | scenes | reached | collided | timeout |")
+    rows = [ln.split("|")[1:-1] for ln in lines[2:]]
+    assert [r[0].strip() for r in rows] == ["ifds", "hybrid"]
+    for r in rows:
+        scenes, reached, collided, timeout = (int(c) for c in r[1:5])
+        assert scenes == 3 and reached + collided + timeout == 3
+    hybrid = rows[1]
+    assert int(hybrid[2]) == 3 and float(hybrid[5]) > 0  # all reached, clear

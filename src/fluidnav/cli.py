@@ -23,7 +23,12 @@ from typing import Annotated, Any, TypeVar
 
 import typer
 
-from .errors import FluidnavError, OutputError
+try:  # typer vendors click since 0.20
+    from typer._click.exceptions import BadParameter, UsageError
+except ImportError:  # pragma: no cover - older typer on real click
+    from click.exceptions import BadParameter, UsageError  # type: ignore[no-redef]
+
+from .errors import FluidnavError, OutputError, ScenarioError
 
 __all__ = ["app", "main"]
 
@@ -394,6 +399,15 @@ def compare(
     force: Annotated[bool, typer.Option("--force", help="Overwrite the --markdown file.")] = (
         False
     ),
+    encounters: Annotated[
+        int, typer.Option("--encounters", help="Instead of named scenarios, this many random "
+                          "encounters with 1 to 5 moving obstacles (each slower than the "
+                          "vehicle, seen >= 40 m away); prints one summary row per method.",
+                          min=0, max=1_000_000)
+    ] = 0,
+    seed: Annotated[int, typer.Option(help="Seed of the random encounters.")] = 7,
+    dims: Annotated[int, typer.Option(help="2 or 3: the random encounters in the plane or "
+                                      "in 3-D.", min=2, max=3)] = 3,
 ) -> None:
     """Run scenarios with several methods and print a Markdown table of the results.
 
@@ -401,15 +415,24 @@ def compare(
     hybrid: with the collision-cone layer too (the default method).
     """
     from .bench.suite import compare as run_compare
-    from .bench.suite import markdown_table
+    from .bench.suite import markdown_table, summary_table
+    from .scenarios.generate import moving_encounters
     from .scenarios.load import builtin_names, load_scenario
 
     wanted = [m.strip() for m in methods.split(",") if m.strip()]
     if markdown is not None and markdown.exists() and not force:
         raise OutputError(f"{markdown}: exists; use --force to overwrite it")
-    loaded = [load_scenario(n) for n in (names or builtin_names())]
-    rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
-    table = markdown_table(rows)
+    if encounters and names:
+        raise ScenarioError(f"names: give scenario names or --encounters, not both (got "
+                            f"{len(names)} names and --encounters {encounters})")
+    if encounters:
+        scenes = [(f"{seed}/{i}", sc) for i, sc in
+                  enumerate(moving_encounters(seed, encounters, dims=dims))]
+        table = summary_table(run_compare(scenes, wanted, workers=workers))
+    else:
+        loaded = [load_scenario(n) for n in (names or builtin_names())]
+        rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
+        table = markdown_table(rows)
     typer.echo(table, nl=False)
     if markdown is not None:
         markdown.write_text(table)
@@ -516,10 +539,15 @@ def report(directory: RunDirArg) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``fluidnav`` console script (exits with the command's code)."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    args = args or ["--help"]  # a bare ``fluidnav`` shows the commands
     try:
-        app(args=argv, prog_name="fluidnav")
+        code = app(args=args, prog_name="fluidnav", standalone_mode=False)
     except SystemExit:
         raise
+    except UsageError as exc:  # a bad option or argument: one line
+        _err(_usage_line(exc, args))
+        sys.exit(EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         _err("interrupted")
         sys.exit(130)
@@ -532,6 +560,21 @@ def main(argv: list[str] | None = None) -> None:
         _err(f"internal error: {type(exc).__name__}: {exc} (this is a bug; set {DEBUG_ENV}=1 "
              "for the traceback)")
         sys.exit(EXIT_BUG)
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def _usage_line(exc: UsageError, args: list[str]) -> str:
+    """``--dims: Input should be less than or equal to 3, got 4`` (the value from ``args``)."""
+    msg = exc.format_message()
+    param = getattr(exc, "param", None)
+    if isinstance(exc, BadParameter) and param is not None:
+        for opt in getattr(param, "opts", []):
+            for i, a in enumerate(args):
+                if a == opt and i + 1 < len(args):
+                    return f"{msg}, got {args[i + 1]}"
+                if a.startswith(opt + "="):
+                    return f"{msg}, got {a[len(opt) + 1:]}"
+    return msg
 
 
 if __name__ == "__main__":  # pragma: no cover

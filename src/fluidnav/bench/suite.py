@@ -13,12 +13,14 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from ..errors import ScenarioError
 from ..metrics import episode_metrics
 from ..sim.config import Scenario
 from ..sim.episode import run_episode
 
-__all__ = ["METHODS", "with_method", "run_one", "compare", "markdown_table"]
+__all__ = ["METHODS", "with_method", "run_one", "compare", "markdown_table", "summary_table"]
 
 
 def _ifds_fixed(sc: Scenario) -> Scenario:
@@ -107,5 +109,34 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
             f"| {r['scenario']} | {r['method']} | {status} | {_fmt(r['min_clearance_m'])} "
             f"| {r['max_abs_yaw_rate_dps']:.1f} / {r['yaw_rate_limit_dps']:.0f} | {pitch} "
             f"| {_fmt(r['path_length_m'], 1)} | {_fmt(r['evade_time_s'], 1)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def summary_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Many scenes per method in one row each: outcomes, clearance, path, the scenes that failed.
+
+    ``min clearance`` is the least over the scenes (and ``p5`` the 5th percentile of each
+    scene's minimum); ``path ratio`` is the median of path length over the straight line, of
+    the scenes reached.
+    """
+    head = ("| method | scenes | reached | collided | timeout | min clearance (m) "
+            "| p5 clearance (m) | median path ratio | not reached |")
+    lines = [head, "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+    for method in dict.fromkeys(r["method"] for r in rows):
+        rr = [r for r in rows if r["method"] == method]
+        status = [r["status"] for r in rr]
+        clear = np.array([r["min_clearance_m"] for r in rr
+                          if r["min_clearance_m"] is not None], dtype=float)
+        ratios = [r["path_length_ratio"] for r in rr
+                  if r["status"] == "reached" and r["path_length_ratio"] is not None]
+        bad = [str(r["scenario"]) for r in rr if r["status"] != "reached"]
+        shown = ", ".join(bad[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+        lines.append(
+            f"| {method} | {len(rr)} | {status.count('reached')} | {status.count('collided')} "
+            f"| {status.count('timeout')} "
+            f"| {_fmt(float(clear.min()) if clear.size else None)} "
+            f"| {_fmt(float(np.percentile(clear, 5)) if clear.size else None)} "
+            f"| {_fmt(float(np.median(ratios)) if ratios else None, 3)} | {shown or '–'} |"
         )
     return "\n".join(lines) + "\n"
