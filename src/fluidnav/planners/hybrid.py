@@ -67,6 +67,14 @@ class HybridPlanner:
         An evasion lasts while the flow's proposal, closing on the obstacle, points within
         this angle (rad) of its cone (hysteresis: the proposal grazing the cone's edge would
         otherwise switch the mode every cycle).
+    r_max, q_max : float, optional
+        Yaw and pitch rate limits (rad/s) for the turn-aware check (default ``omega_max``).
+    theta_max : float
+        Pitch limit (rad): the check's candidates stay 5 deg inside it.
+    tau_yaw_s, tau_pitch_s : float
+        The vehicle's rate lags (s), for the check.
+    dims : int, optional
+        2 or 3 when ``base`` is None.
     """
 
     name = "hybrid"
@@ -154,12 +162,6 @@ class HybridPlanner:
         theta = math.atan2(-float(u[2]), math.hypot(float(u[0]), float(u[1]))) if (
             self.dims == 3) else 0.0
         return psi, max(-self.theta_max, min(self.theta_max, theta))
-
-    def _unit(self, psi: float, theta: float) -> np.ndarray:
-        if self.dims == 3:
-            return np.array([math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
-                             -math.sin(theta)])
-        return np.array([math.cos(psi), math.sin(psi)])
 
     def _near_moving(self, ob: Observation, radii: np.ndarray) -> _Near | None:
         """The moving obstacles that could come within ``cone.gap_m`` in ``cone.horizon_s``."""
