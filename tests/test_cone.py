@@ -615,3 +615,41 @@ def test_prediction_with_no_obstacle_and_bad_shapes() -> None:
     with pytest.raises(PlannerError, match="r_max"):
         predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0], [0.0], [[9, 0, 0]], [[0, 0, 0]],
                      [1.0], r_max=0.0, q_max=0.17)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.floats(-60, 60), min_size=3, max_size=3),
+    st.lists(st.floats(-2, 2), min_size=3, max_size=3),
+    st.lists(st.floats(-2, 2), min_size=3, max_size=3),
+    st.floats(0.0, 10.0),
+)
+def test_the_quick_course_filter_never_drops_a_pair_on_course(
+    pb: list[float], va: list[float], vb: list[float], radius: float
+) -> None:
+    """``assess`` skips the cones when no pair may be on course: that must be exact."""
+    from fluidnav.cone import _cones, _maybe_on_course
+
+    a, b = np.zeros(3), np.array(pb)
+    v_a, v_b, rad = np.array(va), np.array(vb), np.array(radius)
+    on = bool(_cones(a, v_a, b, v_b, rad).on_course)
+    assert bool(_maybe_on_course(a, v_a, b, v_b, rad)) or not on
+    # and it filters: a receding pair is never kept
+    if float((v_a - v_b) @ b) < -1e-6 and float(b @ b) > radius**2 + 1e-6:
+        assert not bool(_maybe_on_course(a, v_a, b, v_b, rad))
+
+
+def test_the_quick_course_filter_on_the_boundary_cases() -> None:
+    from fluidnav.cone import _cones, _maybe_on_course
+
+    cases = [  # (pb, va, vb, R): tangent, inside, coincident, head-on, no relative motion
+        ([10.0, 0, 0], [1.0, 0.1, 0], [0, 0, 0], 1.0),
+        ([0.5, 0, 0], [1.0, 0, 0], [0, 0, 0], 1.0),
+        ([0.0, 0, 0], [1.0, 0, 0], [0, 0, 0], 1.0),
+        ([20.0, 0, 0], [1.5, 0, 0], [-1.0, 0, 0], 3.0),
+        ([20.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], 3.0),
+        ([10.0, 1.0, 0], [1.0, 0, 0], [0, 0, 0], 1.0),  # exactly tangent
+    ]
+    for pb, va, vb, rad in cases:
+        args = (np.zeros(3), np.array(va), np.array(pb), np.array(vb), np.array(rad))
+        assert bool(_maybe_on_course(*args)) or not bool(_cones(*args).on_course), pb

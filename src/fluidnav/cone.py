@@ -223,7 +223,8 @@ def _cones(
     disc = (d * closing) ** 2 - s * s * c0
     hits = rel & (closing > 0.0) & (disc >= 0.0)
     den = d * closing + np.sqrt(np.maximum(disc, 0.0))
-    t_hit = np.maximum(c0, 0.0) / np.where(hits, den, 1.0)
+    # (den is 0 only with d = 0 = R, when c0 is 0 too: contact now)
+    t_hit = np.maximum(c0, 0.0) / np.where(hits & (den > 0.0), den, 1.0)
     t_contact = np.where(inside, 0.0, np.where(hits, t_hit, math.inf))
     # edges and the velocity triangle
     cb = np.cos(beta)[..., None, None]
@@ -247,6 +248,26 @@ def _cones(
         r_hat, d, np.zeros_like(d) + radius, s, closing, alpha, beta, inside, on_course,
         t_cpa, d_cpa, t_contact, edges, edge_vel, feasible, turn,
     )
+
+
+def _maybe_on_course(
+    pa: FloatArray, va: FloatArray, pb: FloatArray, vb: FloatArray, radius: FloatArray
+) -> BoolArray:
+    """A cheap superset of ``_cones(...).on_course``: False only where that is False.
+
+    On course means closing (``V_AB . r > 0``) and, outside the sphere, ``sin(alpha) < R / d``,
+    i.e. ``s^2 d^2 - (V_AB . r)^2 < R^2 s^2`` with ``s = |V_AB|``; with a relative tolerance so
+    that rounding never drops a pair the full test keeps (coincident centres always pass).
+    """
+    r = pb - pa
+    vab = va - vb
+    c = np.einsum("...d,...d->...", vab, r)
+    d2 = np.einsum("...d,...d->...", r, r)
+    s2 = np.einsum("...d,...d->...", vab, vab)
+    r2 = radius * radius * (1.0 + 1e-9)
+    tiny = 1e-12 * (1.0 + d2 * s2)
+    return (d2 < 4.0 * _D_EPS * _D_EPS) | ((c > -tiny) & (
+        (d2 <= r2) | (s2 * d2 - c * c <= r2 * s2 + tiny)))
 
 
 def _threats(
@@ -600,6 +621,8 @@ def assess(
     pb = obstacles.centers[moving]
     vb = vel_all[moving]
     big_r = rad[moving] + config.margin_m
+    if not _maybe_on_course(pa, vd, pb, vb, big_r).any():
+        return None  # a threat is on a collision course first: skip the cones (exact)
 
     c = _cones(pa, vd, pb, vb, big_r, v_ref=va)
     threat = _threats(c, omega, config.kappa, config.turn_measure)
