@@ -111,9 +111,21 @@ class HybridPlanner:
         self.tau_pitch_s = tau_pitch_s
         self.lookahead_m = getattr(base, "lookahead_m", 5.0)
         self._aim: np.ndarray | None = None  # the last direction the turn check chose
+        self._radii: dict[bytes, float] = {}  # bounding radius by shape
         self._mode = "track"
         self._evading: str | None = None  # id of the obstacle being evaded
         self._side: np.ndarray | None = None  # the side it is passed on (unit, normal to r)
+
+    def _bounding_radius(self, axes: np.ndarray, exps: np.ndarray) -> float:
+        """:func:`~fluidnav.geometry.bounding_radius`, remembered per shape (it is the same
+        obstacle every cycle)."""
+        key = axes.tobytes() + exps.tobytes()
+        r = self._radii.get(key)
+        if r is None:
+            if len(self._radii) > 4096:
+                self._radii.clear()
+            r = self._radii[key] = float(bounding_radius(axes, exps))
+        return r
 
     def reset(self, seed: int | None = None) -> None:
         """Back to ``track``; resets the base planner."""
@@ -250,7 +262,7 @@ class HybridPlanner:
             moving = np.any(vel != 0.0, axis=1)
             if moving.any():
                 for k in np.flatnonzero(moving):
-                    radii[k] = bounding_radius(oset.semi_axes[k], oset.exponents[k])
+                    radii[k] = self._bounding_radius(oset.semi_axes[k], oset.exponents[k])
                 evasion = assess(
                     ob.position, ob.velocity, oset, radii, config=self.cone,
                     omega_max=self.omega_max, speed=self.speed,
