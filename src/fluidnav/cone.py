@@ -49,8 +49,8 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import PlannerError
-from .geometry import FloatArray
-from .obstacles import ObstacleSet
+from .geometry import FloatArray, _apow
+from .obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, ObstacleSet
 
 __all__ = [
     "ConeConfig",
@@ -60,6 +60,7 @@ __all__ = [
     "is_threat",
     "assess",
     "predict_gaps",
+    "TurnPrediction",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -87,6 +88,8 @@ class ConeConfig:
         The guidance point lies ``speed * lookahead_s`` ahead along the chosen velocity.
     horizon_s : float
         How far ahead the turn-aware check (:func:`predict_gaps`) of the hybrid planner looks.
+    static_horizon_s : float
+        How far ahead the same check looks for entering a static planning envelope (0: not).
     gap_m : float
         The least predicted gap (m) between the vehicle and a moving obstacle's bounding
         sphere that the hybrid planner accepts for its command; 0 switches the check off.
@@ -103,6 +106,7 @@ class ConeConfig:
     margin_m: float = 3.0
     lookahead_s: float = 5.0
     horizon_s: float = 20.0
+    static_horizon_s: float = 8.0
     gap_m: float = 1.0
     turn_measure: TurnMeasure = "edge"
 
@@ -115,6 +119,10 @@ class ConeConfig:
             raise PlannerError(f"cone.lookahead_s: must be finite and > 0, got {self.lookahead_s}")
         if not (math.isfinite(self.horizon_s) and self.horizon_s > 0.0):
             raise PlannerError(f"cone.horizon_s: must be finite and > 0, got {self.horizon_s}")
+        if not (math.isfinite(self.static_horizon_s) and self.static_horizon_s >= 0.0):
+            raise PlannerError(
+                f"cone.static_horizon_s: must be finite and >= 0, got {self.static_horizon_s}"
+            )
         if not (math.isfinite(self.gap_m) and self.gap_m >= 0.0):
             raise PlannerError(f"cone.gap_m: must be finite and >= 0, got {self.gap_m}")
         if self.turn_measure not in ("edge", "relative"):
@@ -681,27 +689,41 @@ def _predict_gaps(
     p0: FloatArray, psi0: float, theta0: float, r0: float, q0: float, speed: float,
     cand_psi: FloatArray, cand_theta: FloatArray, r_max: float, q_max: float,
     tau_yaw: float, tau_pitch: float, centers: FloatArray, vels: FloatArray,
-    radii: FloatArray, horizon_s: float, dt: float, stop_below: float, out_gap: FloatArray,
-    out_k: np.ndarray, out_t: FloatArray,
+    radii: FloatArray, horizon_s: float, dt: float, stop_below: float,
+    static: FloatArray, static_dims: int, static_horizon_s: float, out_gap: FloatArray,
+    out_k: np.ndarray, out_t: FloatArray, out_enter: np.ndarray,
 ) -> None:
-    n_steps = int(math.ceil(horizon_s / dt))
+    n_steps = int(math.ceil(max(horizon_s, static_horizon_s) / dt))
     gain = 2.0  # 1/s: the commanded rate is gain * heading error, saturated
+    m = static.shape[0]
+    prev = np.empty(m)
+    here = np.empty(3)
     for c in range(cand_psi.shape[0]):
         x, y, z = p0[0], p0[1], p0[2]
         psi, theta, r, q = psi0, theta0, r0, q0
         best = math.inf
         best_k = -1
         best_t = 0.0
+        enter = -1
         for s in range(n_steps + 1):
             t = s * dt
-            for k in range(centers.shape[0]):
-                dx = x - (centers[k, 0] + vels[k, 0] * t)
-                dy = y - (centers[k, 1] + vels[k, 1] * t)
-                dz = z - (centers[k, 2] + vels[k, 2] * t)
-                g = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[k]
-                if g < best:
-                    best, best_k, best_t = g, k, t
-            if best < stop_below:
+            if enter < 0 and t <= static_horizon_s:
+                here[0], here[1], here[2] = x, y, z
+                for k in range(m):  # entering a static envelope: Gamma < 1 and falling
+                    g = _gamma_row(here, static, k, static_dims)
+                    if s > 0 and g < 1.0 and g < prev[k]:
+                        enter = k
+                        break
+                    prev[k] = g
+            if t <= horizon_s:
+                for k in range(centers.shape[0]):
+                    dx = x - (centers[k, 0] + vels[k, 0] * t)
+                    dy = y - (centers[k, 1] + vels[k, 1] * t)
+                    dz = z - (centers[k, 2] + vels[k, 2] * t)
+                    g = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[k]
+                    if g < best:
+                        best, best_k, best_t = g, k, t
+            if best < stop_below or (enter >= 0 and stop_below > -math.inf):
                 break  # this candidate has failed; how badly does not matter
             # the vehicle: rates lag their saturated commands, as in the kinematic model
             r_c = min(r_max, max(-r_max, gain * _wrap(cand_psi[c] - psi)))
@@ -717,6 +739,19 @@ def _predict_gaps(
         out_gap[c] = best
         out_k[c] = best_k
         out_t[c] = best_t
+        out_enter[c] = enter
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _gamma_row(p: FloatArray, obs: FloatArray, k: int, d: int) -> float:
+    """Gamma of the packed obstacle row ``k`` at ``p`` (its first ``d`` components)."""
+    g = 0.0
+    for i in range(d):
+        acc = 0.0
+        for j in range(d):
+            acc += (p[j] - obs[k, C_CENTER + j]) * obs[k, C_ROT + j * d + i]
+        g += _apow(acc / obs[k, C_AXES + i], 2.0 * obs[k, C_EXPS + i])
+    return g
 
 
 def predict_gaps(
@@ -739,7 +774,9 @@ def predict_gaps(
     horizon_s: float = 20.0,
     dt_s: float = 0.5,
     stop_below: float = -math.inf,
-) -> tuple[FloatArray, np.ndarray, FloatArray]:
+    static: ObstacleSet | None = None,
+    static_horizon_s: float = 0.0,
+) -> TurnPrediction:
     """How close the vehicle comes to moving spheres if it turns onto each candidate heading.
 
     For each candidate ``(cand_heading[c], cand_pitch[c])`` the vehicle turns towards it at
@@ -750,6 +787,11 @@ def predict_gaps(
 
     This is what the cone test alone does not see: a velocity outside every cone is safe only
     if the vehicle gets onto it before the cone's obstacle arrives.
+
+    With ``static`` obstacles (their planning envelopes, taken as they are now) the same
+    predicted path is also checked, for the first ``static_horizon_s``, for entering one of
+    them (Gamma below 1 and falling: a path that starts inside an envelope and leaves it does
+    not count).
 
     Parameters
     ----------
@@ -771,20 +813,22 @@ def predict_gaps(
     stop_below : float
         A candidate's prediction stops as soon as its gap is below this (m): its gap is then
         some value below ``stop_below``, not the minimum (faster when only the candidates
-        that keep a gap matter).
+        that keep a gap matter); and once it enters a static envelope.
+    static : ObstacleSet, optional
+        Obstacles checked for entering rather than by gap.
+    static_horizon_s : float
+        How long they are checked (s; 0: not at all).
 
     Returns
     -------
-    gap : ndarray, (C,)
-        Minimum gap (m); ``inf`` with no obstacle.
-    obstacle : ndarray of int, (C,)
-        Row of the obstacle that sets it (-1 with none).
-    t : ndarray, (C,)
-        When (s from now).
+    TurnPrediction
+        ``gap`` (C,): minimum gap (m), ``inf`` with no obstacle; ``obstacle`` (C,): row of the
+        obstacle that sets it (-1 with none); ``t_s`` (C,): when (s from now); ``entered``
+        (C,): row in ``static`` of the envelope the path enters first, -1 for none.
 
     Examples
     --------
-    >>> gap, k, t = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0, 1.2], [0.0, 0.0],
+    >>> gap, k, t, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0, 1.2], [0.0, 0.0],
     ...                          [[30.0, 0, 0]], [[-0.5, 0, 0]], [4.0], r_max=0.26, q_max=0.17)
     >>> bool(gap[0] < 0), bool(gap[1] > 0)  # straight on hits it; turning 70 deg clears it
     (True, True)
@@ -806,14 +850,33 @@ def predict_gaps(
         p = np.append(p, 0.0)
         ctr = np.hstack([ctr, np.zeros((ctr.shape[0], 1))])
         vel = np.hstack([vel, np.zeros((vel.shape[0], 1))])
+    if static is not None and len(static):
+        if static.dim != dim:
+            raise PlannerError(f"static: are {static.dim}-D for a {dim}-D vehicle")
+        rows = np.ascontiguousarray(static.data, dtype=np.float64)
+    else:
+        rows = np.zeros((0, 21))
+    sh = float(static_horizon_s)
+    if not (math.isfinite(sh) and sh >= 0.0):
+        raise PlannerError(f"static_horizon_s: must be finite and >= 0, got {static_horizon_s}")
     gap = np.empty(ch.shape[0])
     k = np.empty(ch.shape[0], dtype=np.int64)
     t = np.empty(ch.shape[0])
+    entered = np.empty(ch.shape[0], dtype=np.int64)
     _predict_gaps(p, float(heading), float(pitch) if dim == 3 else 0.0, float(yaw_rate),
                   float(pitch_rate) if dim == 3 else 0.0, _positive("speed", speed), ch,
                   cp if dim == 3 else np.zeros_like(cp), _positive("r_max", r_max),
                   _positive("q_max", q_max), _positive("tau_yaw_s", tau_yaw_s),
                   _positive("tau_pitch_s", tau_pitch_s), ctr, vel, rad,
                   _positive("horizon_s", horizon_s), _positive("dt_s", dt_s),
-                  float(stop_below), gap, k, t)
-    return gap, k, t
+                  float(stop_below), rows, dim, sh, gap, k, t, entered)
+    return TurnPrediction(gap, k, t, entered)
+
+
+class TurnPrediction(NamedTuple):
+    """What :func:`predict_gaps` returns, per candidate."""
+
+    gap: FloatArray
+    obstacle: np.ndarray
+    t_s: FloatArray
+    entered: np.ndarray

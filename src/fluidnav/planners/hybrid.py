@@ -42,10 +42,12 @@ __all__ = ["HybridPlanner"]
 
 
 class _Near(NamedTuple):
-    rows: np.ndarray  # rows in the observation's ObstacleSet
+    rows: np.ndarray  # moving obstacles: rows in the observation's ObstacleSet
     centers: np.ndarray
     velocities: np.ndarray
     radii: np.ndarray
+    static_rows: np.ndarray  # static ones: rows in the observation's ObstacleSet
+    static: ObstacleSet
 
 
 @register("hybrid")
@@ -175,45 +177,74 @@ class HybridPlanner:
             self.dims == 3) else 0.0
         return psi, max(-self.theta_max, min(self.theta_max, theta))
 
-    def _near_moving(self, ob: Observation, radii: np.ndarray) -> _Near | None:
-        """The moving obstacles that could come within ``cone.gap_m`` in ``cone.horizon_s``."""
+    def _near(self, ob: Observation, radii: np.ndarray) -> _Near | None:
+        """The obstacles the turn check must look at, or None when there are none.
+
+        Moving ones that could come within ``cone.gap_m`` in ``cone.horizon_s``; static ones
+        the vehicle could reach in ``cone.static_horizon_s``.
+        """
         cfg = self.cone
         oset = ob.obstacles
         if cfg.gap_m <= 0.0 or not len(oset):
             return None
-        moving = np.flatnonzero(np.any(oset.velocities != 0.0, axis=1))
-        if moving.size == 0:
-            return None
         p = np.asarray(ob.position, dtype=np.float64)
+        is_moving = np.any(oset.velocities != 0.0, axis=1)
+        moving = np.flatnonzero(is_moving)
         pb, vb, rad = oset.centers[moving], oset.velocities[moving], radii[moving]
         reach = (ob.speed + np.linalg.norm(vb, axis=1)) * cfg.horizon_s + cfg.gap_m
         near = np.linalg.norm(pb - p, axis=1) - rad < reach
-        if not near.any():
+        static = np.flatnonzero(~is_moving) if cfg.static_horizon_s > 0.0 else moving[:0]
+        if static.size:
+            bound = np.array([self._bounding_radius(oset.semi_axes[k], oset.exponents[k])
+                              for k in static])
+            d = np.linalg.norm(oset.centers[static] - p, axis=1) - bound
+            static = static[d < ob.speed * cfg.static_horizon_s + 1.0]
+        if not near.any() and not static.size:
             return None
-        return _Near(moving[near], pb[near], vb[near], rad[near])
+        return _Near(moving[near], pb[near], vb[near], rad[near], static,
+                     ObstacleSet(np.ascontiguousarray(oset.data[static]), oset.dim))
 
     def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray,
               stop_below: float = -math.inf) -> tuple[np.ndarray, np.ndarray]:
-        gap, k, _ = predict_gaps(
+        """Each candidate's least gap to a moving obstacle (-inf where it enters a static
+        envelope) and the row of the obstacle that sets it."""
+        pred = predict_gaps(
             ob.position, ob.heading, ob.pitch, ob.speed, c_psi, c_theta, near.centers,
             near.velocities, near.radii, r_max=self.r_max, q_max=self.q_max,
             yaw_rate=ob.yaw_rate, pitch_rate=ob.pitch_rate, tau_yaw_s=self.tau_yaw_s,
             tau_pitch_s=self.tau_pitch_s, horizon_s=self.cone.horizon_s, stop_below=stop_below,
+            static=near.static, static_horizon_s=self.cone.static_horizon_s,
         )
-        return gap, near.rows[k]
+        entered = pred.entered >= 0
+        gap = np.where(entered, -math.inf, pred.gap)
+        rows = np.full(gap.shape, -1, dtype=np.int64)
+        hit = pred.obstacle >= 0
+        rows[hit] = near.rows[pred.obstacle[hit]]
+        rows[entered] = near.static_rows[pred.entered[entered]]
+        return gap, rows
+
+    def _clear(self, ob: Observation, want: np.ndarray, near: _Near) -> bool:
+        """Does turning onto ``want`` keep ``cone.gap_m`` from every obstacle (turn check)?"""
+        psi_w, theta_w = self._angles(want)
+        gap, _ = self._gaps(ob, near, np.array([psi_w]), np.array([theta_w]))
+        return bool(gap[0] >= self.cone.gap_m)
 
     def _turn_check(self, ob: Observation, want: np.ndarray, near: _Near
                     ) -> tuple[np.ndarray, int] | None:
-        """None if turning onto ``want`` keeps clear of every moving obstacle, else a way that does.
+        """None if turning onto ``want`` keeps clear of every obstacle, else a way that does.
 
         The cone test looks at velocities only: a velocity outside every cone is useless if a
-        second obstacle arrives while the vehicle is still turning onto it. Here the vehicle's
-        turn (rate limits and lags) onto ``want`` and onto candidate headings is predicted
-        against every moving obstacle's bounding sphere for ``cone.horizon_s``
-        (:func:`~fluidnav.cone.predict_gaps`). When ``want`` comes nearer than ``cone.gap_m``,
-        the candidate that keeps that gap and is closest to ``want`` (and to the last choice,
-        so that the side does not flip) wins; if none keeps it, the one of largest gap.
-        Returns the unit direction and the row of the obstacle ``want`` comes too near.
+        second obstacle arrives while the vehicle is still turning onto it; and the flow's
+        direction is useless where the vehicle cannot turn onto it before it runs into a
+        planning envelope (after an evasion, say, it arrives at an obstacle on a heading the
+        flow never meant it to have). Here the vehicle's turn (rate limits and lags) onto
+        ``want`` and onto candidate headings is predicted (:func:`~fluidnav.cone.predict_gaps`)
+        against every moving obstacle's bounding sphere for ``cone.horizon_s`` and every
+        static planning envelope for ``cone.static_horizon_s``. When ``want`` comes nearer
+        than ``cone.gap_m`` to a moving one or enters a static one, the candidate that does
+        neither and is closest to ``want`` (and to the last choice, so that the side does not
+        flip) wins; if none, the one of largest gap. Returns the unit direction and the row of
+        the obstacle ``want`` runs into.
         """
         psi_w, theta_w = self._angles(want)
         need = self.cone.gap_m
@@ -268,9 +299,14 @@ class HybridPlanner:
                     omega_max=self.omega_max, speed=self.speed,
                     desired_velocity=proposal.direction * ob.speed,
                 )
+        p = np.asarray(ob.position, dtype=np.float64)
+        near = self._near(ob, radii) if self.cone.enabled else None
         held = None
         if self.cone.enabled and len(oset) and self._evading is not None:
             held = self._hold(ob, proposal, radii, None if evasion is None else evasion.threat)
+            if held is not None and near is not None and self._clear(
+                    ob, np.asarray(proposal.target, dtype=np.float64) - p, near):
+                held = None  # turning onto the proposal is clear of everything: let go
         if held is not None:
             threat, v = held
         elif evasion is not None:
@@ -285,7 +321,6 @@ class HybridPlanner:
             threat = -1
             self._evading = None
             self._side = None
-        p = np.asarray(ob.position, dtype=np.float64)
         params = proposal.params if proposal.params is not None else FlowParams(speed=ob.speed)
         if threat >= 0:
             mode = "evade"
@@ -303,7 +338,6 @@ class HybridPlanner:
                 cos_err = float(heading @ proposal.direction) / hn if hn > 0 else 1.0
                 aligned = math.acos(max(-1.0, min(1.0, cos_err))) <= self.recover_angle
                 mode = "track" if aligned else "recover"
-        near = self._near_moving(ob, radii) if self.cone.enabled else None
         if near is not None:
             checked = self._turn_check(ob, np.asarray(target, dtype=np.float64) - p, near)
             if checked is not None:

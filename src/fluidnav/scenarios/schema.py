@@ -299,6 +299,9 @@ KEYS: dict[type, dict[str, FileKey]] = {
         "horizon_s": FileKey("horizon_s", "How far ahead the turn-aware check predicts the "
                              "vehicle turning onto its command against every moving "
                              "obstacle, s.", constraints=_POS),
+        "static_horizon_s": FileKey("static_horizon_s", "How far ahead the turn-aware check "
+                                    "looks for the vehicle entering a static planning "
+                                    "envelope, s (0: not at all).", constraints=_NONNEG),
         "gap_m": FileKey("gap_m", "Least predicted gap to a moving obstacle's bounding sphere "
                          "the hybrid planner accepts for its command, m (0: no check).",
                          constraints=_NONNEG),
