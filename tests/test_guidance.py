@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from fluidnav.errors import PlannerError
 from fluidnav.guidance import (
+    TurnCommitment,
     los_angles,
     los_angles_2d,
     los_to_point,
@@ -178,3 +179,45 @@ def test_fast_line_of_sight_matches_the_checked_one(p: list[float], t: list[floa
     assert float(wrap_angle(got2[0] - float(los_angles_2d(p[:2], t[:2], psi, dh)))) == \
         pytest.approx(0.0, abs=1e-12)
     assert got2[1] == 0.0
+
+
+def test_turn_commitment_keeps_the_side_of_a_target_behind() -> None:
+    c = TurnCommitment()
+    deg = math.radians
+    assert c.heading(0.0, deg(170.0)) == deg(170.0)  # starts turning to starboard
+    # the target wobbles across dead astern: keep turning to starboard (135 deg off the bow)
+    for psi, target in ((deg(5.0), deg(-172.0)), (deg(12.0), deg(-160.0)),
+                        (deg(20.0), deg(-150.0))):
+        out = c.heading(psi, target)
+        assert wrap_angle(out - psi) == pytest.approx(deg(135.0))
+    # once the error is small the side is forgotten and the target passes through
+    assert c.heading(deg(100.0), deg(150.0)) == deg(150.0)
+    assert c.heading(0.0, deg(-170.0)) == deg(-170.0)  # a fresh turn, now to port
+    c.reset()
+    assert c.heading(0.0, deg(170.0)) == deg(170.0)
+    with pytest.raises(PlannerError, match="threshold"):
+        TurnCommitment(threshold=4.0)
+
+
+def test_a_target_flipping_astern_no_longer_makes_the_rate_chatter() -> None:
+    """A target just behind that flips side every cycle: without the commitment the yaw-rate
+    command swings between the limits, with it the vehicle turns one way."""
+    from fluidnav.tracking import MPCTracker, TrackerConfig, step_attitude
+
+    def sign_changes(commit: TurnCommitment | None) -> int:
+        tracker = MPCTracker(TrackerConfig(), 0.1, 0.5, 0.5, 0.26, 0.17, 0.52, dims=2)
+        psi = r = 0.0
+        signs = []
+        for k in range(300):
+            target = psi + math.pi + (0.05 if k % 2 else -0.05)  # dead astern, wobbling
+            psi_d = float(wrap_angle(target))
+            if commit is not None:
+                psi_d = commit.heading(psi, psi_d)
+            rc, _ = tracker.step(psi, 0.0, r, 0.0, psi_d, 0.0)
+            signs.append(rc > 0.0)
+            psi, _, r, _ = step_attitude(psi, 0.0, r, 0.0, rc, 0.0, 0.1, 0.5, 0.5, 0.26, 0.17,
+                                         0.52)
+        return sum(a != b for a, b in zip(signs, signs[1:], strict=False))
+
+    assert sign_changes(None) > 100
+    assert sign_changes(TurnCommitment()) == 0

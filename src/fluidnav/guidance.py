@@ -31,6 +31,7 @@ from .errors import PlannerError
 from .geometry import FloatArray
 
 __all__ = [
+    "TurnCommitment",
     "los_angles_fast",
     "wrap_angle",
     "path_angles",
@@ -251,3 +252,50 @@ def los_angles_fast(
     st, ct = math.sin(theta_t), math.cos(theta_t)
     e_z = dx * st * cp + dy * st * sp + dz * ct
     return psi_d, theta_t + math.atan(e_z / delta_v)
+
+
+class TurnCommitment:
+    """Keep turning the way the vehicle started when the desired heading is behind it.
+
+    With the desired heading near 180 deg off, the shorter way round flips between left and
+    right from one cycle to the next at the least change of the target, and a vehicle that
+    obeys turns neither way (a random encounter raced a pursuing obstacle for 115 s like
+    this). Once the error is beyond ``threshold`` the turn keeps the side it had: the desired
+    heading handed on is ``threshold`` off on that side until the error is below it again.
+
+    Parameters
+    ----------
+    threshold : float
+        Heading error (rad) beyond which the side is kept (default 135 deg).
+
+    Examples
+    --------
+    >>> c = TurnCommitment()
+    >>> round(c.heading(0.0, math.radians(170.0)), 3)  # starts turning to starboard (+)
+    2.967
+    >>> round(math.degrees(c.heading(0.0, math.radians(-175.0))), 1)  # it flips: keep going
+    135.0
+    """
+
+    def __init__(self, threshold: float = 0.75 * math.pi) -> None:
+        if not (0.0 < threshold < math.pi):
+            raise PlannerError(f"threshold: must be in (0, pi), got {threshold}")
+        self.threshold = float(threshold)
+        self._side = 0.0
+
+    def reset(self) -> None:
+        """Forget the side."""
+        self._side = 0.0
+
+    def heading(self, psi: float, psi_d: float) -> float:
+        """The desired heading to hand the tracker (rad)."""
+        err = float(wrap_angle(psi_d - psi))
+        if abs(err) <= self.threshold:
+            self._side = 0.0
+            return psi_d
+        if self._side == 0.0:
+            self._side = 1.0 if err > 0.0 else -1.0
+            return psi_d
+        if err * self._side < 0.0:  # the shorter way flipped: keep turning the same way
+            return float(wrap_angle(psi + self._side * self.threshold))
+        return psi_d

@@ -17,7 +17,7 @@ from .. import tracking
 from ..errors import PlannerError, ScenarioError
 from ..flow import FlowParams
 from ..geometry import FloatArray
-from ..guidance import los_angles_fast
+from ..guidance import TurnCommitment, los_angles_fast
 from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, Planner
 from ..planners.ifds import IFDSPlanner
@@ -137,6 +137,7 @@ def run_episode(
     planner.reset(seed=sc.seed if seed is None else seed)
     tracker = make_tracker(sc)
     tracker.reset()
+    commit = TurnCommitment()
     route = [np.asarray(p, dtype=np.float64) for p in sc.route]
     final_goal = route[-1]
     accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m)
@@ -203,6 +204,7 @@ def run_episode(
                 )
                 theta_d = _depth_guard(theta_d, float(state[2]) if dims == 3 else 0.0,
                                        sc.depth_limits_m)
+                psi_d = commit.heading(float(state[PSI]), float(psi_d))
                 r_cmd, q_cmd = tracker.step(
                     float(state[PSI]), float(state[THETA]), float(state[R]), float(state[Q]),
                     float(psi_d), float(theta_d),
