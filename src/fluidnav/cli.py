@@ -408,6 +408,8 @@ def compare(
     seed: Annotated[int, typer.Option(help="Seed of the random encounters.")] = 7,
     dims: Annotated[int, typer.Option(help="2 or 3: the random encounters in the plane or "
                                       "in 3-D.", min=2, max=3)] = 3,
+    rocks: Annotated[int, typer.Option(help="Static obstacles (rocks and pillars) along the "
+                                       "track of each random encounter.", min=0, max=100)] = 0,
 ) -> None:
     """Run scenarios with several methods and print a Markdown table of the results.
 
@@ -427,7 +429,7 @@ def compare(
                             f"{len(names)} names and --encounters {encounters})")
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
-                  enumerate(moving_encounters(seed, encounters, dims=dims))]
+                  enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
         table = summary_table(run_compare(scenes, wanted, workers=workers))
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]

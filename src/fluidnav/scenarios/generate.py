@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import ScenarioError
-from ..obstacles import Obstacle, circle, ellipse, ellipsoid, sphere
+from ..obstacles import Obstacle, circle, cylinder, ellipse, ellipsoid, sphere
 from ..sim.config import Scenario, VehicleConfig
 
 __all__ = ["moving_encounter", "moving_encounters"]
@@ -25,6 +25,8 @@ def moving_encounter(
     length_m: float = 120.0,
     detect_m: float = 40.0,
     dims: int = 3,
+    rocks: int = 0,
+    rock_rng: np.random.Generator | None = None,
     base: Scenario | None = None,
 ) -> Scenario:
     """A straight transit crossed by one to five moving obstacles on collision courses.
@@ -37,9 +39,17 @@ def moving_encounter(
 
     ``dims=2`` gives the same scenes seen from above (circles and ellipses in the plane of
     the start and goal): the random draws are the same, only the depth is dropped.
+
+    ``rocks`` static obstacles (rocks of radius 2 to 6 m and pillars 30 m tall; circles in
+    2-D) stand within 12 m of the track, at least their radius plus 8 m from the start and
+    the goal. They are drawn from ``rock_rng`` (default ``rng``, after the moving ones);
+    :func:`moving_encounters` gives them a stream of their own, so that its scenes have the
+    same moving obstacles with or without rocks.
     """
     if dims not in (2, 3):
         raise ScenarioError(f"dims: must be 2 or 3, got {dims}")
+    if not (isinstance(rocks, int) and 0 <= rocks <= 100):
+        raise ScenarioError(f"rocks: must be an integer from 0 to 100, got {rocks!r}")
     sc = base if base is not None else Scenario(vehicle=VehicleConfig())
     u = sc.vehicle.speed_mps
     start = np.array([0.0, 0.0, 20.0])
@@ -74,6 +84,21 @@ def moving_encounter(
             obstacles.append(ellipse(tuple(c0[:2]), (2.0 * size, size),
                                      orientation=(yaw, 0.0, 0.0), velocity=tuple(vel[:2]),
                                      id=f"m{i}"))
+    rr = rng if rock_rng is None else rock_rng
+    for j in range(rocks):
+        for _ in range(100):
+            c = np.array([rr.uniform(0.12, 0.88) * length_m, rr.uniform(-12.0, 12.0),
+                          rr.uniform(14.0, 26.0)])
+            radius = float(rr.uniform(2.0, 6.0))
+            if min(np.linalg.norm(c - start), np.linalg.norm(c - goal)) > radius + 8.0:
+                break
+        pillar = bool(rr.random() < 0.4)
+        if dims == 2:
+            obstacles.append(circle(tuple(c[:2]), radius, id=f"s{j}"))
+        elif pillar:
+            obstacles.append(cylinder(tuple(c), radius, 30.0, id=f"s{j}"))
+        else:
+            obstacles.append(sphere(tuple(c), radius, id=f"s{j}"))
     if dims == 2:
         start, goal = start[:2], goal[:2]
     return replace(
@@ -83,6 +108,8 @@ def moving_encounter(
 
 
 def moving_encounters(seed: int, count: int, **kw: float | int) -> list[Scenario]:
-    """``count`` scenes of :func:`moving_encounter` from one seed."""
+    """``count`` scenes of :func:`moving_encounter` from one seed (rocks from a second stream)."""
     rng = np.random.default_rng(seed)
-    return [moving_encounter(rng, **kw) for _ in range(count)]  # type: ignore[arg-type]
+    rock_rng = np.random.default_rng([seed, 1])
+    return [moving_encounter(rng, rock_rng=rock_rng, **kw)  # type: ignore[arg-type]
+            for _ in range(count)]
