@@ -284,6 +284,7 @@ def test_collision_course_matches_the_sampled_relative_line(
     r = pb - pa
     assume(np.linalg.norm(r) > rad + 0.1)
     g = cone_geometry(pa, va, pb, vb, rad)
+    assume(g.t_cpa_s < 390.0)  # the closest approach lies in the sampled 400 s
     t = np.linspace(0.0, 400.0, 400_001)
     dist = np.linalg.norm(r[None, :] - t[:, None] * (va - vb)[None, :], axis=1)
     assume(abs(dist.min() - rad) > 1e-2)  # away from grazing, where sampling decides nothing
@@ -542,7 +543,7 @@ def test_holding_the_heading_gives_the_closed_form_closest_approach(
     """With no turn the vehicle runs straight: the gap is the sampled relative line's minimum."""
     u = 1.5 * np.array([math.cos(psi), math.sin(psi), 0.0])
     c, v = np.array([x, y, z]), np.array([vx, vy, vz])
-    gap, k, t = predict_gaps([0, 0, 0], psi, 0.0, 1.5, [psi], [0.0], [c], [v], [radius],
+    gap, k, t, _ = predict_gaps([0, 0, 0], psi, 0.0, 1.5, [psi], [0.0], [c], [v], [radius],
                              r_max=0.26, q_max=0.17, horizon_s=20.0, dt_s=0.5)
     ts = np.arange(0.0, 20.0 + 1e-9, 0.5)
     dist = np.linalg.norm(u[None, :] * ts[:, None] - (c[None, :] + v[None, :] * ts[:, None]),
@@ -561,11 +562,11 @@ def test_a_turn_takes_the_time_the_rate_limit_needs() -> None:
     radius = 1.5 / 0.26  # the turning radius at 1.5 m/s and 0.26 rad/s
     phi = math.radians(45.0)
     rock = [radius * math.sin(phi), radius * (1 - math.cos(phi)), 0.0]
-    gap, _, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [math.pi / 2], [0.0], [rock], [[0, 0, 0]],
+    gap, _, _, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [math.pi / 2], [0.0], [rock], [[0, 0, 0]],
                              [1.0], r_max=0.26, q_max=0.17, tau_yaw_s=0.01, dt_s=0.05)
     assert gap[0] < -0.5  # within 0.5 m of the rock's centre
     # a vehicle that can turn ten times faster runs east at once and clears it
-    fast, _, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [math.pi / 2], [0.0], [rock],
+    fast, _, _, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [math.pi / 2], [0.0], [rock],
                               [[0, 0, 0]], [1.0], r_max=2.6, q_max=0.17, tau_yaw_s=0.01,
                               dt_s=0.05)
     assert fast[0] > 2.0
@@ -577,10 +578,10 @@ def test_prediction_in_2d_is_the_3d_one_in_the_plane() -> None:
     v = rng.uniform(-1, 1, (4, 2))
     rad = rng.uniform(1, 4, 4)
     cand = np.linspace(-math.pi, math.pi, 13)
-    g2, k2, t2 = predict_gaps([1.0, 2.0], 0.3, 0.0, 1.5, cand, np.zeros(13), c, v, rad,
+    g2, k2, t2, _ = predict_gaps([1.0, 2.0], 0.3, 0.0, 1.5, cand, np.zeros(13), c, v, rad,
                               r_max=0.26, q_max=0.17, yaw_rate=0.1)
     pad = np.zeros((4, 1))
-    g3, k3, t3 = predict_gaps([1.0, 2.0, 0.0], 0.3, 0.0, 1.5, cand, np.zeros(13),
+    g3, k3, t3, _ = predict_gaps([1.0, 2.0, 0.0], 0.3, 0.0, 1.5, cand, np.zeros(13),
                               np.hstack([c, pad]), np.hstack([v, pad]), rad, r_max=0.26,
                               q_max=0.17, yaw_rate=0.1)
     np.testing.assert_array_equal(g2, g3)
@@ -602,7 +603,7 @@ def test_prediction_is_invariant_to_translation() -> None:
 
 
 def test_prediction_with_no_obstacle_and_bad_shapes() -> None:
-    gap, k, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0, 1.0], [0.0, 0.0],
+    gap, k, _, _ = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0, 1.0], [0.0, 0.0],
                              np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
                              r_max=0.26, q_max=0.17)
     assert np.all(np.isinf(gap)) and np.all(k == -1)
@@ -653,3 +654,32 @@ def test_the_quick_course_filter_on_the_boundary_cases() -> None:
     for pb, va, vb, rad in cases:
         args = (np.zeros(3), np.array(va), np.array(pb), np.array(vb), np.array(rad))
         assert bool(_maybe_on_course(*args)) or not bool(_cones(*args).on_course), pb
+
+
+def test_prediction_flags_entering_a_static_envelope() -> None:
+    rock = ObstacleSet.from_obstacles([sphere((13.0, 0.0, 0.0), 3.0)])
+    none = np.zeros((0, 3))
+    kw = dict(r_max=0.26, q_max=0.17, static=rock, static_horizon_s=8.0)
+    ahead, away = 0.0, math.radians(60.0)
+    pred = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [ahead, away], [0.0, 0.0], none, none,
+                        np.zeros(0), **kw)  # type: ignore[arg-type]
+    assert pred.entered.tolist() == [0, -1]  # straight on runs into it; 60 deg off clears it
+    assert np.all(np.isinf(pred.gap))  # no moving obstacle
+    # beyond the static horizon it does not count: 4 s at 1.5 m/s is 6 m, the rock is at 10 m
+    short = predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [ahead], [0.0], none, none, np.zeros(0),
+                         r_max=0.26, q_max=0.17, static=rock, static_horizon_s=4.0)
+    assert short.entered.tolist() == [-1]
+    # starting inside (after a graze) and heading out is not entering; heading deeper is
+    for psi, expected in ((math.pi, -1), (0.0, 0)):
+        inside = predict_gaps([12.0, 0, 0], psi, 0.0, 1.5, [psi], [0.0], none, none,
+                              np.zeros(0), **kw)  # type: ignore[arg-type]
+        assert inside.entered.tolist() == [expected]
+    # in the plane the same, with a circle
+    disc = ObstacleSet.from_obstacles([circle((13.0, 0.0), 3.0)])
+    flat = predict_gaps([0, 0], 0.0, 0.0, 1.5, [ahead, away], [0.0, 0.0], np.zeros((0, 2)),
+                        np.zeros((0, 2)), np.zeros(0), r_max=0.26, q_max=0.17, static=disc,
+                        static_horizon_s=8.0)
+    assert flat.entered.tolist() == [0, -1]
+    with pytest.raises(PlannerError, match="static"):
+        predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0], [0.0], none, none, np.zeros(0),
+                     r_max=0.26, q_max=0.17, static=disc, static_horizon_s=8.0)

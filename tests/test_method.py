@@ -101,6 +101,30 @@ def test_hybrid_never_collides_in_random_encounters_in_the_plane() -> None:
     assert not failed
 
 
+@pytest.mark.parametrize("dims, count", [(3, 100), (2, 60)])
+def test_hybrid_never_collides_in_random_encounters_among_rocks(dims: int, count: int) -> None:
+    """The same moving obstacles with four rocks and pillars along the track."""
+    scenes = moving_encounters(ENCOUNTERS[0], count, dims=dims, rocks=4)
+    assert all(sum(not o.is_moving for o in sc.obstacles) == 4 for sc in scenes)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(_encounter, scenes, chunksize=8))
+    failed = [(i, s, round(c, 2)) for i, (s, c) in enumerate(results)
+              if s != "reached" or c <= 0.0]
+    assert not failed
+
+
+def test_the_static_part_of_the_turn_check_is_what_keeps_this_clear() -> None:
+    """Scene 85 among rocks: without it (static_horizon_s = 0) the vehicle hits a rock."""
+    sc = with_method(moving_encounters(7, 86, rocks=4)[85], "hybrid")
+    cone = sc.planner.cone
+    off = replace(sc, planner=replace(sc.planner, cone=replace(cone, static_horizon_s=0.0)))
+    r_off = run_episode(off)
+    assert r_off.status == "collided"
+    assert sc.obstacles[int(r_off.nearest[-1])].id.startswith("s")  # a rock, not a vessel
+    r = run_episode(sc)
+    assert r.status == "reached" and float(np.min(r.clearance)) > 0.5
+
+
 def test_the_turn_aware_check_is_what_keeps_these_clear() -> None:
     """Seed 7, scenes 1, 28 and 179: without the check (gap_m = 0) the cone layer collides."""
     scenes = moving_encounters(7, 180)

@@ -159,7 +159,10 @@ def test_flow_prediction_matches_point_model(
         params = BASE.replace(rho0=rho0, sigma0=sigma0, theta=theta)
         ref = integrate_point_model(START, GOAL, oset, params, dt=1.0, tol=1e-9, max_steps=10)
         assert ref.steps == 10
-        np.testing.assert_allclose(s.paths[i], ref.positions, rtol=0, atol=1e-9)
+        # 1e-7 m: both are compiled, but the rolling kernel's inlined Gamma and the point
+        # model's round differently, and ten steps beside a steep face amplify that to 4e-9 m
+        # (Hypothesis, a cuboid)
+        np.testing.assert_allclose(s.paths[i], ref.positions, rtol=0, atol=1e-7)
         cost, viol = slow_score(ref.positions, oset, heading=heading, pitch=pitch, goal=GOAL,
                                 dt=1.0)
         assert s.cost[i] == pytest.approx(cost, rel=1e-9)
