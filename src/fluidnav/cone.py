@@ -49,8 +49,8 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import PlannerError
-from .geometry import FloatArray, _apow
-from .obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, ObstacleSet
+from .geometry import FloatArray
+from .obstacles import ObstacleSet, gamma_row
 
 __all__ = [
     "ConeConfig",
@@ -710,7 +710,7 @@ def _predict_gaps(
             if enter < 0 and t <= static_horizon_s:
                 here[0], here[1], here[2] = x, y, z
                 for k in range(m):  # entering a static envelope: Gamma < 1 and falling
-                    g = _gamma_row(here, static, k, static_dims)
+                    g = gamma_row(here, static, k, 0.0, static_dims)
                     if s > 0 and g < 1.0 and g < prev[k]:
                         enter = k
                         break
@@ -740,18 +740,6 @@ def _predict_gaps(
         out_k[c] = best_k
         out_t[c] = best_t
         out_enter[c] = enter
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _gamma_row(p: FloatArray, obs: FloatArray, k: int, d: int) -> float:
-    """Gamma of the packed obstacle row ``k`` at ``p`` (its first ``d`` components)."""
-    g = 0.0
-    for i in range(d):
-        acc = 0.0
-        for j in range(d):
-            acc += (p[j] - obs[k, C_CENTER + j]) * obs[k, C_ROT + j * d + i]
-        g += _apow(acc / obs[k, C_AXES + i], 2.0 * obs[k, C_EXPS + i])
-    return g
 
 
 def predict_gaps(

@@ -14,15 +14,17 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from . import geometry
 from .errors import ObstacleError
-from .geometry import FloatArray
+from .geometry import FloatArray, _apow
 
 __all__ = [
     "Obstacle",
     "ObstacleSet",
     "NCOL",
+    "gamma_row",
     "sphere",
     "ellipsoid",
     "cylinder",
@@ -40,6 +42,21 @@ __all__ = [
 # Column layout of ObstacleSet.data (the same for 2-D and 3-D; unused slots are zero):
 # centre 0:3, semi-axes 3:6, exponents 6:9, rotation (row-major D x D) 9:18, velocity 18:21.
 C_CENTER, C_AXES, C_EXPS, C_ROT, C_VEL = 0, 3, 6, 9, 18
+
+
+@njit(cache=True, nogil=True, inline="always")
+def gamma_row(
+    p: FloatArray, obs: FloatArray, k: int, t: float, d: int
+) -> float:  # pragma: no cover - compiled
+    """Gamma of packed row ``k`` of ``obs`` at ``p`` (its first ``d`` components), the centre
+    moved by the row's velocity for ``t`` s (compiled; no slices, no allocation)."""
+    g = 0.0
+    for i in range(d):
+        acc = 0.0
+        for q in range(d):
+            acc += (p[q] - obs[k, C_CENTER + q] - obs[k, C_VEL + q] * t) * obs[k, C_ROT + q * d + i]
+        g += _apow(acc / obs[k, C_AXES + i], 2.0 * obs[k, C_EXPS + i])
+    return g
 NCOL = 21
 
 Vec = tuple[float, ...]

@@ -95,8 +95,17 @@ from .flow import (
     point_step_into,
     ubar_point_into,
 )
-from .geometry import FloatArray, _apow
-from .obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, NCOL, Obstacle, ObstacleSet
+from .geometry import FloatArray
+from .obstacles import (
+    C_AXES,
+    C_CENTER,
+    C_EXPS,
+    C_VEL,
+    NCOL,
+    Obstacle,
+    ObstacleSet,
+    gamma_row,
+)
 
 __all__ = [
     "RollingConfig",
@@ -244,20 +253,6 @@ def _wrap(a: float) -> float:  # pragma: no cover - compiled
     return math.pi if a <= -math.pi else a
 
 
-@njit(cache=True, inline="always")
-def _gamma_moved(
-    p: FloatArray, obs: FloatArray, k: int, t: float, d: int
-) -> float:  # pragma: no cover - compiled
-    """Gamma of obstacle row ``k`` at ``p`` with its centre moved for ``t`` s (no slices)."""
-    g = 0.0
-    for i in range(d):
-        acc = 0.0
-        for q in range(d):
-            acc += (p[q] - obs[k, C_CENTER + q] - obs[k, C_VEL + q] * t) * obs[k, C_ROT + q * d + i]
-        g += _apow(acc / obs[k, C_AXES + i], 2.0 * obs[k, C_EXPS + i])
-    return g
-
-
 @njit(cache=True)
 def _evaluate_batch(
     p0: FloatArray,
@@ -401,7 +396,7 @@ def _evaluate_batch(
             n_check = nk if (n_flow < nk and math.sqrt(e) > reach) else n_flow
             t = (j + 1) * dt
             for k in range(n_check):
-                gk = _gamma_moved(pos, obs, k, t, d)
+                gk = gamma_row(pos, obs, k, t, d)
                 if gk < 1.0:
                     vio += W_ENVELOPE * (1.0 - gk)
             if prune and bound < math.inf:
