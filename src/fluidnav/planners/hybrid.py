@@ -343,9 +343,7 @@ class HybridPlanner:
             if checked is not None:
                 aim, blocker = checked
                 direction, target, path_dir = self._towards(p, aim, oset, params)
-                psi_f, theta_f = self._angles(target - p)
-                gap, _ = self._gaps(ob, near, np.array([psi_f]), np.array([theta_f]))
-                if gap[0] < self.cone.gap_m:  # the flow bends it back: take the aim itself
+                if not self._clear(ob, target - p, near):  # the flow bends it back: the aim
                     direction, target, path_dir = aim, p + aim * self.lookahead_m, aim
                 psi_t, theta_t = self._angles(path_dir)
                 mode = "evade"
