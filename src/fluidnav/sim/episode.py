@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import time
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 
 import numpy as np
 
@@ -18,14 +18,14 @@ from .. import tracking
 from ..geometry import FloatArray
 from ..guidance import TurnCommitment, los_angles_fast
 from ..obstacles import C_CENTER, C_VEL, ObstacleSet
-from ..planners.base import Command, Observation, make_planner
+from ..planners.base import Command, Observation, Planner, make_planner
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import Navigation, make_vehicle
 from .config import Scenario
 from .result import EpisodeResult
 from .world import World
 
-__all__ = ["run_episode", "make_planner", "make_tracker", "observe"]
+__all__ = ["run_episode", "EpisodeStepper", "make_planner", "make_tracker", "observe"]
 
 
 def make_tracker(scenario: Scenario) -> RateTracker | MPCTracker:
@@ -116,15 +116,18 @@ class _Episode:
         self.u: typing.Any = None
         self.infeasible = 0
 
-    def plan(self, t: float, nav: Navigation, rec: _Record, j: int) -> Command:
-        """Sense and plan at ``t``; the command is recorded for sample ``j``."""
+    def observation(self, t: float, nav: Navigation) -> Observation:
+        """Sense at ``t``: what the planner is given (the rows' scenario indices are kept)."""
         sc = self.scenario
         oset, self.known_idx = observe(self.world, nav.position, t, sc, self.rng)
-        cmd = self.planner.plan(Observation(
+        return Observation(
             t=t, position=nav.position.copy(), velocity=nav.velocity, heading=nav.heading,
             pitch=nav.pitch, speed=nav.speed, goal=self.route[self.wp], obstacles=oset,
             depth_limits=sc.depth_limits_m, yaw_rate=nav.yaw_rate, pitch_rate=nav.pitch_rate,
-        ))
+        )
+
+    def planned(self, cmd: Command, rec: _Record, j: int) -> Command:
+        """The command answering the last observation, recorded for sample ``j``."""
         if not cmd.feasible:
             self.infeasible += 1
         rec.command(j, cmd, self.known_idx)
@@ -182,8 +185,94 @@ def run_episode(
     >>> res.status, round(float(res.t[-1]), 1)
     ('reached', 66.0)
     """
-    sc = scenario
-    ep = _Episode(sc, sc.seed if seed is None else seed)
+    stepper = EpisodeStepper(scenario, seed=seed, progress=progress)
+    while (ob := stepper.observation) is not None:
+        stepper.step(stepper.planner.plan(ob))
+    return typing.cast(EpisodeResult, stepper.result)
+
+
+class EpisodeStepper:
+    """:func:`run_episode` driven from outside, one planning cycle at a time.
+
+    At every planning cycle the episode stops with the :class:`Observation` the planner would
+    be given (:attr:`observation`); :meth:`step` answers it with a :class:`Command` and runs
+    the simulation on to the next cycle. Answering each with ``stepper.planner.plan`` is
+    :func:`run_episode` itself, to the bit (it is how :func:`run_episode` runs); a learning
+    environment (:mod:`fluidnav.export.gym`) answers with its agent's command instead.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    seed : int, optional
+        Overrides ``scenario.seed``.
+    progress : callable, optional
+        As for :func:`run_episode`.
+
+    Attributes
+    ----------
+    observation : Observation or None
+        What the planner sees now; None once the episode has ended.
+    result : EpisodeResult or None
+        The episode, once it has ended.
+
+    Examples
+    --------
+    >>> sc = Scenario(t_max_s=100.0)
+    >>> stepper = EpisodeStepper(sc)
+    >>> ob = stepper.observation
+    >>> ob.t, stepper.planner.name
+    (0.0, 'hybrid')
+    >>> while ob is not None:
+    ...     ob = stepper.step(stepper.planner.plan(ob))
+    >>> res = stepper.result
+    >>> res.status, bool((res.position == run_episode(sc).position).all())
+    ('reached', True)
+    """
+
+    def __init__(self, scenario: Scenario, *, seed: int | None = None,
+                 progress: Callable[[float], None] | None = None) -> None:
+        self.episode = _Episode(scenario, scenario.seed if seed is None else seed)
+        self._steps = _steps(self.episode, progress)
+        self.observation: Observation | None = None
+        self.result: EpisodeResult | None = None
+        self._resume(None)
+
+    @property
+    def scenario(self) -> Scenario:
+        """What is run."""
+        return self.episode.scenario
+
+    @property
+    def planner(self) -> Planner:
+        """The scenario's planner (reset with the episode's seed)."""
+        return self.episode.planner
+
+    @property
+    def world(self) -> World:
+        """The truth: every obstacle, where it is at any time."""
+        return self.episode.world
+
+    def step(self, command: Command) -> Observation | None:
+        """Answer :attr:`observation` with ``command``; returns the next observation (None:
+        the episode has ended, see :attr:`result`)."""
+        if self.observation is None:
+            raise RuntimeError("step: the episode has ended")
+        self._resume(command)
+        return self.observation
+
+    def _resume(self, command: Command | None) -> None:
+        try:
+            self.observation = (next(self._steps) if command is None
+                                else self._steps.send(command))
+        except StopIteration as end:
+            self.observation, self.result = None, end.value
+
+
+def _steps(ep: _Episode, progress: Callable[[float], None] | None
+           ) -> Generator[Observation, Command, EpisodeResult]:
+    """The loop of one episode: yields each planning cycle's observation, is sent the command
+    that answers it, and returns the result."""
+    sc = ep.scenario
     dt, radius = sc.dt_s, sc.vehicle.radius_m
     n_steps = int(math.floor(sc.t_max_s / dt + 1e-9))
     t_arr = dt * np.arange(n_steps + 1, dtype=np.float64)
@@ -213,7 +302,7 @@ def run_episode(
         planned = j % plan_every == 0 or ep.cmd is None
         tic = time.perf_counter()
         if planned:
-            ep.cmd = ep.plan(t, nav, rec, j)
+            ep.cmd = ep.planned((yield ep.observation(t, nav)), rec, j)
         cmd = typing.cast(Command, ep.cmd)
         if j % control_every == 0 or ep.u is None or follows:
             ep.u = ep.control(nav, cmd)
