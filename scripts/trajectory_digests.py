@@ -8,7 +8,10 @@ Run it before and after a change that should move no trajectory and compare the 
     python scripts/trajectory_digests.py > after.txt && diff before.txt after.txt
 
 The digest covers the motion: time, position, attitude, rates, speed and mode of every sample,
-and the guidance targets; not the clearance or columns a change may add beside them.
+and the guidance targets; not the clearance or columns a change may add beside them. Every
+number is hashed at 12 significant digits (``%.12g``, -0 as 0), the precision the run files
+keep, so the digests do not depend on how the CSV writer prints a float: they are the same
+for files written with ``repr`` (before fluidnav rounded its output) and rounded ones.
 """
 
 from __future__ import annotations
@@ -38,11 +41,25 @@ def _jobs() -> list[tuple[str, str, object]]:
     return jobs
 
 
+def _field(text: str) -> str:
+    """A number at 12 significant digits (-0 as 0); anything else as it is."""
+    try:
+        return "%.12g" % (float(text) + 0.0)
+    except ValueError:
+        return text
+
+
+def _rows(csv_text: str, columns: int | None = None) -> list[str]:
+    return [",".join(_field(f) for f in line.split(",")[:columns])
+            for line in csv_text.splitlines()]
+
+
 def _digest(job: tuple[str, str, object]) -> str:
     name, method, sc = job
     res = run_episode(with_method(sc, method))  # type: ignore[arg-type]
-    rows = [",".join(line.split(",")[:10]) for line in trajectory_csv(res).splitlines()]
-    h = hashlib.sha256(("\n".join(rows) + guidance_csv(res)).encode()).hexdigest()[:16]
+    rows = _rows(trajectory_csv(res), 10)
+    guidance = "".join(line + "\n" for line in _rows(guidance_csv(res)))
+    h = hashlib.sha256(("\n".join(rows) + guidance).encode()).hexdigest()[:16]
     return f"{name:28s} {method:14s} {res.status:9s} {len(res):6d} {h}"
 
 
