@@ -17,7 +17,7 @@ KERNEL_NOTE_LINES = 8
 (within this many lines of its decorator) says why it is long."""
 
 FLOORS: dict[str, int] = {
-    "errors": 0, "registry": 0, "vehicles.params": 0, "_version": 0,
+    "errors": 0, "registry": 0, "vehicles.params": 0, "_version": 0, "numbers": 0,
     "geometry": 1,
     "obstacles": 2,
     "flow": 3, "cones": 3,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
 
 import matplotlib
@@ -10,8 +12,10 @@ matplotlib.use("Agg")
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from fluidnav import runs
+from fluidnav import numbers, runs
 from fluidnav.errors import OutputError
 from fluidnav.runs import write_trajectory
 from fluidnav.sim.result import EpisodeResult
@@ -34,8 +38,8 @@ def run2() -> EpisodeResult:
 def test_load_run_round_trip(tmp_path: Path, run3: EpisodeResult) -> None:
     d = write_run_with_metrics(tmp_path / "run", run3)
     back = runs.load_run(d, scenario=run3.scenario)
-    np.testing.assert_array_equal(back.t, run3.t)
-    np.testing.assert_allclose(back.position, run3.position, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(back.t, run3.t, rtol=5e-12, atol=0)
+    np.testing.assert_allclose(back.position, run3.position, rtol=5e-12, atol=1e-12)
     np.testing.assert_allclose(back.psi, run3.psi, atol=1e-12)
     np.testing.assert_allclose(back.q, run3.q, atol=1e-12)
     np.testing.assert_array_equal(back.mode, run3.mode)
@@ -109,9 +113,9 @@ def test_load_run_errors(tmp_path: Path, run2: EpisodeResult) -> None:
 
 
 def test_a_simulated_run_round_trips_every_column_and_file(tmp_path: Path) -> None:
-    """write_run then load_run: the arrays back to the bit (CSV holds repr; angles to the
-    rounding of degrees and back), the vehicle model's own columns too, and the scenario.yaml
-    that loads to the same scenario."""
+    """write_run then load_run: the arrays back to within half a unit in the 12th
+    significant digit (the files hold 12 digits: no float noise), the vehicle model's own
+    columns too, and the scenario.yaml that loads to the same scenario."""
     import dataclasses
 
     from fluidnav.metrics import episode_metrics
@@ -127,17 +131,60 @@ def test_a_simulated_run_round_trips_every_column_and_file(tmp_path: Path) -> No
     assert back.scenario == loaded.scenario
     assert back.status == res.status
     for name in ("t", "position", "speed", "clearance"):
-        np.testing.assert_array_equal(getattr(back, name), getattr(res, name), err_msg=name)
-    for name in ("psi", "theta", "r", "q"):  # radians -> degrees -> radians
-        np.testing.assert_allclose(getattr(back, name), getattr(res, name), rtol=1e-15,
-                                   atol=1e-17, err_msg=name)
+        np.testing.assert_allclose(getattr(back, name), getattr(res, name), rtol=5e-12,
+                                   atol=0, err_msg=name)
+    for name in ("psi", "theta", "r", "q"):  # radians -> degrees (12 digits) -> radians
+        np.testing.assert_allclose(getattr(back, name), getattr(res, name), rtol=5.1e-12,
+                                   atol=1e-300, err_msg=name)
+    assert not np.array_equal(back.position, res.position)  # rounded: the noise has gone
     np.testing.assert_array_equal(back.mode, res.mode)
     np.testing.assert_array_equal(back.threat, res.threat)
     evading = res.threat >= 0
     assert evading.any()
-    np.testing.assert_array_equal(back.target[evading], res.target[evading])
-    np.testing.assert_array_equal(back.extra["rpm"], res.extra["rpm"])
+    np.testing.assert_allclose(back.target[evading], res.target[evading], rtol=5e-12, atol=0)
+    np.testing.assert_allclose(back.extra["rpm"], res.extra["rpm"], rtol=5e-12, atol=0)
     assert runs.read_metrics(tmp_path / "run") == runs.jsonable(episode_metrics(res))
     assert runs.written_by_fluidnav(tmp_path / "run")
     header = (tmp_path / "run" / "trajectory.csv").read_text().splitlines()[0]
     assert header == ",".join((*runs.TRAJECTORY_COLUMNS, "rpm"))
+
+
+# -- numbers without float noise ----------------------------------------------------------------
+
+
+def _digits(text: str) -> int:
+    """Significant digits of a float's text (``1.25e-05`` -> 3)."""
+    mantissa = text.split("e")[0].lstrip("-").replace(".", "").strip("0")
+    return len(mantissa)
+
+
+@pytest.mark.parametrize(("x", "text"), [
+    (1.5000000000000002, "1.5"), (0.1 + 0.2, "0.3"), (14.999999999999998, "15.0"),
+    (-0.0, "0.0"), (100.0, "100.0"), (1e-05, "1e-05"), (123456789012345.0, "123456789012000.0"),
+    (-7.273825419728996e-10, "-7.27382541973e-10"), (math.inf, "inf"), (-math.inf, "-inf"),
+])
+def test_number_text_drops_the_noise_and_keeps_12_digits(x: float, text: str) -> None:
+    assert numbers.number_text(x) == text
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False))
+def test_clean_float_moves_no_value_by_more_than_5e_12_of_itself(x: float) -> None:
+    c = numbers.clean_float(x)
+    assert abs(c - x) <= 5e-12 * abs(x) + 5e-324  # (the last term: subnormals)
+    assert numbers.clean_float(c) == c  # idempotent: rounding a written number changes nothing
+    assert _digits(repr(c)) <= numbers.SIGNIFICANT_DIGITS
+    assert float(numbers.number_text(x)) == c
+
+
+def test_the_run_files_hold_no_float_noise(tmp_path: Path, run3: EpisodeResult) -> None:
+    from fluidnav.metrics import episode_metrics
+
+    d = tmp_path / "run"
+    runs.write_run(run3, {}, d, metrics=episode_metrics(run3))
+    for name in ("trajectory.csv", "guidance.csv", "metrics.json"):
+        text = (d / name).read_text()
+        found = re.findall(r"-?\d[\d.]*(?:e[-+]?\d+)?", text)
+        assert found, name
+        assert max(_digits(m) for m in found) <= numbers.SIGNIFICANT_DIGITS, name
+    assert "0.6000000000000001" not in (d / "trajectory.csv").read_text()

@@ -23,8 +23,11 @@ Examples
 >>> [p.name for p in write_run(result, as_run_dict(loaded.model), d)]
 ['trajectory.csv', 'guidance.csv', 'metrics.json', 'scenario.yaml']
 >>> back = load_run(d)
->>> back.status, bool((back.position == result.position).all())
+>>> back.status, bool(np.allclose(back.position, result.position, rtol=1e-11, atol=0))
 ('reached', True)
+
+Every number is written at 12 significant digits (:mod:`fluidnav.numbers`), so the files hold
+``1.5``, not ``1.5000000000000002``.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .errors import FluidnavError, OutputError, ScenarioError
+from .numbers import clean_float, number_texts
 from .scenarios.dump import dump_yaml
 from .sim.result import MODES, EpisodeResult
 
@@ -77,41 +81,46 @@ GUIDANCE_COLUMNS = ("t_s", "target_x_m", "target_y_m", "target_z_m", "threat")
 # -- writing the trajectory ---------------------------------------------------------------------
 
 
-def trajectory_csv(result: EpisodeResult) -> str:
-    """The trajectory as CSV text (``TRAJECTORY_COLUMNS``), deterministic to the bit."""
+def _csv_text(header: Iterable[str], columns: list[list[str]]) -> str:
+    """CSV text of a header and columns of cells (each column a list of strings)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
+    w.writerow(tuple(header))
+    w.writerows(zip(*columns, strict=True))
+    return buf.getvalue()
+
+
+def trajectory_csv(result: EpisodeResult) -> str:
+    """The trajectory as CSV text (``TRAJECTORY_COLUMNS``), deterministic to the bit; every
+    number at :data:`~fluidnav.numbers.SIGNIFICANT_DIGITS` significant digits."""
     extra = list(result.extra)
-    w.writerow(TRAJECTORY_COLUMNS + tuple(extra))
     z = result.position[:, 2] if result.dims == 3 else np.zeros(len(result))
     deg = np.degrees
-    cols = (
+    cols = [number_texts(c) for c in (
         result.t, result.position[:, 0], result.position[:, 1], z, deg(result.psi),
         deg(result.theta), deg(result.r), deg(result.q), result.speed,
-    )
-    for j in range(len(result)):
-        row = [repr(float(c[j])) for c in cols]
-        row.append(str(result.mode[j]))
-        row.append(repr(float(result.clearance[j])))
-        row.extend(repr(float(result.extra[c][j])) for c in extra)
-        w.writerow(row)
-    return buf.getvalue()
+    )]
+    cols.append([str(m) for m in result.mode])
+    cols.append(number_texts(result.clearance))
+    cols.extend(number_texts(result.extra[c]) for c in extra)
+    return _csv_text(TRAJECTORY_COLUMNS + tuple(extra), cols)
+
 
 def guidance_csv(result: EpisodeResult) -> str:
     """Guidance targets while evading (``GUIDANCE_COLUMNS``), one row per evading sample."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(GUIDANCE_COLUMNS)
     ids = [o.id or f"obstacle{k}" for k, o in enumerate(result.scenario.obstacles)]
-    for j in np.flatnonzero(result.threat >= 0):
-        tgt = list(result.target[j]) + ([0.0] if result.dims == 2 else [])
-        w.writerow([repr(float(result.t[j]))] + [repr(float(x)) for x in tgt]
-                   + [ids[int(result.threat[j])]])
-    return buf.getvalue()
+    rows = np.flatnonzero(result.threat >= 0)
+    target = result.target[rows]
+    cols = [number_texts(result.t[rows])]
+    cols += [number_texts(target[:, i]) for i in range(result.dims)]
+    if result.dims == 2:
+        cols.append(number_texts(np.zeros(len(rows))))
+    cols.append([ids[int(k)] for k in result.threat[rows]])
+    return _csv_text(GUIDANCE_COLUMNS, cols)
+
 
 def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
     """Write ``trajectory.csv`` and ``guidance.csv`` into ``directory``."""
-    directory = Path(directory)
     directory = Path(directory)
     (directory / "trajectory.csv").write_text(trajectory_csv(result))
     (directory / "guidance.csv").write_text(guidance_csv(result))
@@ -128,20 +137,25 @@ RUN_FILES = ("trajectory.csv", "guidance.csv", "metrics.json", "scenario.yaml")
 
 
 def jsonable(value: Any) -> Any:
-    """``value`` with numpy scalars as Python numbers and non-finite floats as ``None``."""
+    """``value`` with numpy scalars and arrays as Python numbers and lists, floats at 12
+    significant digits (:func:`~fluidnav.numbers.clean_float`) and non-finite floats as
+    ``None``."""
     if isinstance(value, Mapping):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
     if hasattr(value, "item") and callable(value.item) and getattr(value, "ndim", 1) == 0:
         value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
+    if isinstance(value, float):
+        return clean_float(value) if math.isfinite(value) else None
     return value
 
 
 def metrics_json(metrics: Mapping[str, Any]) -> str:
-    """Metrics as JSON text: sorted keys, indent 2, ``inf``/``NaN`` as ``null``."""
+    """Metrics as JSON text: sorted keys, indent 2, numbers at 12 significant digits,
+    ``inf``/``NaN`` as ``null``."""
     return json.dumps(jsonable(metrics), sort_keys=True, indent=2, allow_nan=False) + "\n"
 
 
