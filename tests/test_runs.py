@@ -182,9 +182,85 @@ def test_the_run_files_hold_no_float_noise(tmp_path: Path, run3: EpisodeResult) 
 
     d = tmp_path / "run"
     runs.write_run(run3, {}, d, metrics=episode_metrics(run3))
-    for name in ("trajectory.csv", "guidance.csv", "metrics.json"):
+    for name in ("trajectory.csv", "guidance.csv", "obstacles.csv", "metrics.json"):
         text = (d / name).read_text()
         found = re.findall(r"-?\d[\d.]*(?:e[-+]?\d+)?", text)
         assert found, name
         assert max(_digits(m) for m in found) <= numbers.SIGNIFICANT_DIGITS, name
     assert "0.6000000000000001" not in (d / "trajectory.csv").read_text()
+
+
+# -- obstacles.csv ------------------------------------------------------------------------------
+
+
+def _result_at(sc, t: np.ndarray) -> EpisodeResult:
+    """A result of ``sc`` sampled at ``t`` (only the scenario and the times matter here)."""
+    n = len(t)
+    d = sc.dims
+    return EpisodeResult(
+        scenario=sc, status="timeout", t=t, position=np.zeros((n, d)), psi=np.zeros(n),
+        theta=np.zeros(n), r=np.zeros(n), q=np.zeros(n), speed=np.ones(n),
+        mode=np.array(["track"] * n), clearance=np.ones(n), nearest=np.full(n, -1),
+        target=np.full((n, d), np.nan), threat=np.full(n, -1), planning_s=np.full(n, np.nan),
+    )
+
+
+def test_obstacles_csv_has_the_obstacles_where_the_simulation_has_them() -> None:
+    """A moving obstacle at every sample while it exists (constant velocity, a waypoint
+    trajectory, a sudden one), a static one once when it appears; at the centre the simulated
+    world has it; time-major."""
+    from fluidnav.obstacles import cylinder, sphere
+    from fluidnav.sim.config import Scenario
+    from fluidnav.sim.world import World
+
+    obstacles = (
+        sphere((30.0, 5.0, 10.0), 3.0, id="rock"),
+        sphere((60.0, -20.0, 10.0), 2.0, velocity=(0.0, 0.7, -0.1), id="boat"),
+        cylinder((45.0, 10.0, 10.0), 2.0, 10.0, trajectory=((0, 45, 10, 10), (4, 45, 2, 12)),
+                 id="sub, 2"),
+        sphere((80.0, 0.0, 10.0), 2.0, velocity=(-0.5, 0.0, 0.0), appear_at=2.0),
+        sphere((90.0, 0.0, 10.0), 2.0, appear_at=3.0, id="sudden"),
+    )
+    sc = Scenario(obstacles=obstacles, t_max_s=5.0)
+    t = np.arange(51) * 0.1
+    text = runs.obstacles_csv(_result_at(sc, t))
+    import csv
+
+    rows = list(csv.reader(text.splitlines()))
+    assert tuple(rows[0]) == runs.OBSTACLE_COLUMNS
+    rows = rows[1:]
+    assert [r[1] for r in rows[:4]] == ["rock", "boat", "sub, 2", "boat"]
+    count = {name: sum(r[1] == name for r in rows) for name in ("rock", "boat", "sub, 2",
+                                                               "obstacle3", "sudden")}
+    assert count == {"rock": 1, "boat": 51, "sub, 2": 51, "obstacle3": int(np.sum(t >= 2.0)),
+                     "sudden": 1}
+    times = [float(r[0]) for r in rows]
+    assert times == sorted(times)  # time-major
+    assert next(float(r[0]) for r in rows if r[1] == "obstacle3") == 2.0
+    assert next(float(r[0]) for r in rows if r[1] == "sudden") == 3.0
+    world = World(obstacles, 3)
+    for row in rows:
+        tt = float(row[0])
+        k = world.ids.index(row[1])
+        assert k in world.existing(tt)
+        np.testing.assert_allclose([float(x) for x in row[2:]], world.positions(tt)[k],
+                                   rtol=5e-12, atol=1e-12)
+    assert "0.30000000000000004" not in text and "\n0.3,boat," in text
+
+
+def test_obstacles_csv_in_the_plane_and_as_a_dataframe(tmp_path: Path, run2: EpisodeResult) -> None:
+    pd = pytest.importorskip("pandas", reason="pandas is the [pandas] extra")
+    from fluidnav.metrics import episode_metrics
+
+    runs.write_run(run2, {}, tmp_path / "run", metrics=episode_metrics(run2))
+    df = pd.read_csv(tmp_path / "run" / "obstacles.csv")
+    assert list(df.columns) == list(runs.OBSTACLE_COLUMNS)
+    assert (df["z_m"] == 0.0).all()
+    x = df.pivot(index="t_s", columns="obstacle", values="x_m").ffill()
+    assert len(x) == len(run2) and x.notna().all().all()
+    moving = [o for o in run2.scenario.obstacles if o.is_moving]
+    static = [o for o in run2.scenario.obstacles if not o.is_moving]
+    assert moving and static
+    for o in run2.scenario.obstacles:
+        np.testing.assert_allclose(x[o.id].to_numpy(), [o.position_at(t)[0] for t in run2.t],
+                                   rtol=5e-12)

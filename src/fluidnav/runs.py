@@ -2,7 +2,9 @@
 
 A run directory holds ``trajectory.csv`` (one row per step, :data:`TRAJECTORY_COLUMNS` then the
 vehicle model's own columns), ``guidance.csv`` (the guidance point while evading),
-``metrics.json``, ``scenario.yaml`` (the scenario as run) and the pictures the CLI adds, plus
+``obstacles.csv`` (the moving obstacles' centres at every step, the static ones' once),
+``metrics.json``,
+``scenario.yaml`` (the scenario as run) and the pictures the CLI adds, plus
 the marker :data:`MARKER`, which lists the files fluidnav wrote there. The marker is what lets
 ``fluidnav demo`` re-run into its own directory: a directory is replaced only when everything in
 it is listed in its marker, and never when it holds anything fluidnav did not write.
@@ -21,7 +23,7 @@ Examples
 >>> result = run_episode(loaded.scenario)
 >>> d = pathlib.Path(tempfile.mkdtemp()) / "run"
 >>> [p.name for p in write_run(result, as_run_dict(loaded.model), d)]
-['trajectory.csv', 'guidance.csv', 'metrics.json', 'scenario.yaml']
+['trajectory.csv', 'guidance.csv', 'obstacles.csv', 'metrics.json', 'scenario.yaml']
 >>> back = load_run(d)
 >>> back.status, bool(np.allclose(back.position, result.position, rtol=1e-11, atol=0))
 ('reached', True)
@@ -44,9 +46,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .errors import FluidnavError, OutputError, ScenarioError
-from .numbers import clean_float, number_texts
+from .numbers import clean_float, number_text, number_texts
 from .scenarios.dump import dump_yaml
 from .sim.result import MODES, EpisodeResult
+from .sim.world import obstacle_tracks
 
 if TYPE_CHECKING:  # pragma: no cover
     from .sim.config import Scenario
@@ -56,8 +59,10 @@ __all__ = [
     "RUN_FILES",
     "TRAJECTORY_COLUMNS",
     "GUIDANCE_COLUMNS",
+    "OBSTACLE_COLUMNS",
     "trajectory_csv",
     "guidance_csv",
+    "obstacles_csv",
     "write_trajectory",
     "check_out_dir",
     "write_run",
@@ -76,6 +81,9 @@ TRAJECTORY_COLUMNS = (
 """The columns every ``trajectory.csv`` starts with; a vehicle model adds its own after them."""
 
 GUIDANCE_COLUMNS = ("t_s", "target_x_m", "target_y_m", "target_z_m", "threat")
+
+OBSTACLE_COLUMNS = ("t_s", "obstacle", "x_m", "y_m", "z_m")
+"""The columns of ``obstacles.csv``: an obstacle's centre (NED) at a time."""
 
 
 # -- writing the trajectory ---------------------------------------------------------------------
@@ -119,6 +127,43 @@ def guidance_csv(result: EpisodeResult) -> str:
     return _csv_text(GUIDANCE_COLUMNS, cols)
 
 
+def _cell(text: str) -> str:
+    """One CSV cell, quoted as the csv module would when it needs to be."""
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def obstacles_csv(result: EpisodeResult) -> str:
+    """Where the obstacles are (``OBSTACLE_COLUMNS``): a moving obstacle at every sample while
+    it exists, a static one once, at the first sample it exists (it stays there).
+
+    Rows in time order, and at one time in the scenario's order; ``obstacle`` is the id
+    (``obstacle<k>`` for one without); ``z_m`` is 0 in 2-D. (A static obstacle at every
+    sample would make the file of a 300 s run among 20 obstacles 2.5 MB, mostly repeats.)
+    """
+    sc = result.scenario
+    centers, exists = obstacle_tracks(sc.obstacles, sc.dims, result.t)
+    times = number_texts(result.t)
+    pad = ["0.0"] if sc.dims == 2 else []
+    rows: list[tuple[int, int, str]] = []  # (sample, obstacle, text after the time)
+    for k, o in enumerate(sc.obstacles):
+        when = np.flatnonzero(exists[k])
+        if not when.size:
+            continue
+        name = _cell(o.id or f"obstacle{k}")
+        if o.is_moving:
+            xyz = [number_texts(centers[k, when, i]) for i in range(sc.dims)]
+            rows += [(int(j), k, ",".join((name, *cells, *pad)))
+                     for j, *cells in zip(when.tolist(), *xyz, strict=True)]
+        else:
+            cells = [number_text(float(x)) for x in centers[k, 0]]
+            rows.append((int(when[0]), k, ",".join((name, *cells, *pad))))
+    rows.sort(key=lambda r: (r[0], r[1]))
+    body = "".join(f"{times[j]},{text}\n" for j, _, text in rows)
+    return ",".join(OBSTACLE_COLUMNS) + "\n" + body
+
+
 def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
     """Write ``trajectory.csv`` and ``guidance.csv`` into ``directory``."""
     directory = Path(directory)
@@ -132,7 +177,7 @@ def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
 MARKER = ".fluidnav-run.json"
 """Name of the marker file in a run directory."""
 
-RUN_FILES = ("trajectory.csv", "guidance.csv", "metrics.json", "scenario.yaml")
+RUN_FILES = ("trajectory.csv", "guidance.csv", "obstacles.csv", "metrics.json", "scenario.yaml")
 """What :func:`write_run` writes (besides the marker)."""
 
 
@@ -291,6 +336,7 @@ def write_run(
     texts = {
         "trajectory.csv": trajectory_csv(result),
         "guidance.csv": guidance_csv(result),
+        "obstacles.csv": obstacles_csv(result),
         "metrics.json": metrics_json(metrics),
         "scenario.yaml": dump_yaml(dict(run_dict)),
     }

@@ -98,9 +98,9 @@ def run(
 ) -> None:
     """Run a scenario and write its results.
 
-    Writes trajectory.csv, guidance.csv, metrics.json, scenario.yaml (as run, every default
-    filled in) and trajectory.png into the output directory, and prints a summary line. Exit 0
-    when the episode ran, whatever its status; 2 on bad input.
+    Writes trajectory.csv, guidance.csv, obstacles.csv, metrics.json, scenario.yaml (as run,
+    every default filled in) and trajectory.png into the output directory, and prints a summary
+    line. Exit 0 when the episode ran, whatever its status; 2 on bad input.
     """
     _run(scenario, out, seed, force=force, replace_own=False, plot=not no_plot, animate=animate)
 

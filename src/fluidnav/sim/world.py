@@ -18,7 +18,7 @@ from ..geometry import FloatArray
 from ..geometry.distance import distance_local_one
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, Obstacle, ObstacleSet
 
-__all__ = ["World"]
+__all__ = ["World", "obstacle_tracks"]
 
 
 @njit(cache=True)
@@ -198,3 +198,45 @@ def _stack(obstacles: Sequence[Obstacle], dims: int) -> FloatArray:
 
 def _always(o: Obstacle) -> Obstacle:
     return replace(o, appear_at=None)
+
+
+def obstacle_tracks(
+    obstacles: Sequence[Obstacle], dims: int, t: FloatArray
+) -> tuple[FloatArray, np.ndarray]:
+    """Where every obstacle is at the times ``t``, and whether it exists then.
+
+    Parameters
+    ----------
+    obstacles : sequence of Obstacle
+    dims : int
+        2 or 3.
+    t : (n,) s
+
+    Returns
+    -------
+    centers : (K, n, D) m, NED, the centre of obstacle ``k`` at ``t[j]`` (as the simulation
+        moves it: ``center + velocity t``, or its trajectory interpolated, held at its ends)
+    exists : (K, n) bool, False before the obstacle's ``appear_at``
+
+    Examples
+    --------
+    >>> from fluidnav.obstacles import sphere
+    >>> boat = sphere((0.0, 0.0, 5.0), 2.0, velocity=(1.0, 0.0, 0.0), appear_at=1.0)
+    >>> centers, exists = obstacle_tracks([boat], 3, np.array([0.0, 1.0, 2.5]))
+    >>> centers[0, :, 0].tolist(), exists[0].tolist()
+    ([0.0, 1.0, 2.5], [False, True, True])
+    """
+    t = np.asarray(t, dtype=np.float64)
+    obs = obstacles
+    centers = np.empty((len(obs), t.shape[0], dims))
+    exists = np.ones((len(obs), t.shape[0]), dtype=bool)
+    for k, o in enumerate(obs):
+        if o.trajectory is None:
+            centers[k] = np.asarray(o.center) + np.asarray(o.velocity) * t[:, None]
+        else:
+            tr = np.asarray(o.trajectory)
+            for i in range(o.dim):
+                centers[k, :, i] = np.interp(t, tr[:, 0], tr[:, 1 + i])
+        if o.appear_at is not None:
+            exists[k] = t >= o.appear_at
+    return centers, exists
