@@ -478,3 +478,54 @@ def test_compare_random_encounters_summary() -> None:
         assert scenes == 3 and reached + collided + timeout == 3
     hybrid = rows[1]
     assert int(hybrid[2]) == 3 and float(hybrid[5]) > 0  # all reached, clear
+
+
+# -- machine-readable output ---------------------------------------------------------------------
+
+
+def test_scenarios_json_lists_every_builtin_with_its_dimension_and_obstacles() -> None:
+    res = runner.invoke(cli.app, ["scenarios", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [r["name"] for r in rows] == builtin_names()
+    assert [r["description"] for r in rows] == [d for _, d in builtin_descriptions()]
+    by_name = {r["name"]: r for r in rows}
+    assert by_name["planar"]["dims"] == 2 and by_name["harbour"]["dims"] == 3
+    assert by_name["crossing"]["moving_obstacles"] == 1
+    assert by_name["pillars"] == {**by_name["pillars"], "obstacles": 23, "moving_obstacles": 0}
+
+
+def test_compare_json_gives_every_run_with_every_metric(tmp_path: Path) -> None:
+    """--json: one object per scenario and method, the metrics of metrics.json (rounded the
+    same way), the rate limits; the Markdown table still goes to --markdown."""
+    from fluidnav.bench.suite import with_method
+    from fluidnav.metrics import episode_metrics
+    from fluidnav.runs import jsonable
+    from fluidnav.sim.episode import run_episode
+
+    md = tmp_path / "table.md"
+    res = runner.invoke(cli.app, ["compare", "sphere", "planar", "--methods", "ifds,hybrid",
+                                  "--workers", "1", "--json", "--markdown", str(md)])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [(r["scenario"], r["method"]) for r in rows] == [
+        ("sphere", "ifds"), ("sphere", "hybrid"), ("planar", "ifds"), ("planar", "hybrid")]
+    sc = load_builtin("planar").scenario
+    expected = jsonable(episode_metrics(run_episode(with_method(sc, "hybrid"))))
+    wall = {k for k in expected if k.startswith("planning_ms")}  # wall time: differs
+    assert set(expected) <= set(rows[3]) and wall
+    assert {k: rows[3][k] for k in set(expected) - wall} == {
+        k: v for k, v in expected.items() if k not in wall}
+    assert rows[3]["yaw_rate_limit_dps"] == 15.0 and rows[3]["pitch_rate_limit_dps"] is None
+    assert rows[0]["pitch_rate_limit_dps"] == 10.0
+    assert md.read_text().startswith("| scenario | method | status |")
+    assert len(md.read_text().splitlines()) == 2 + 4
+
+
+def test_compare_encounters_json_names_each_scene(tmp_path: Path) -> None:
+    res = runner.invoke(cli.app, ["compare", "--encounters", "2", "--seed", "5", "--methods",
+                                  "ifds", "--workers", "1", "--dims", "2", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [r["scenario"] for r in rows] == ["5/0", "5/1"]
+    assert all(r["status"] in ("reached", "collided", "timeout") for r in rows)

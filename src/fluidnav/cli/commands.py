@@ -146,13 +146,42 @@ def schema() -> None:
     typer.echo(json.dumps(json_schema(), indent=2))
 
 
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="Print JSON instead (for programs: jq, pandas).")
+]
+
+
+def _echo_json(value: Any) -> None:
+    """``value`` as indented JSON on stdout: numbers at 12 significant digits, non-finite ones
+    as null (:func:`fluidnav.runs.jsonable`)."""
+    import json
+
+    from ..runs import jsonable
+
+    typer.echo(json.dumps(jsonable(value), indent=2, allow_nan=False))
+
+
 @app.command()
 @_guard
-def scenarios() -> None:
-    """List the built-in scenarios, one line each."""
+def scenarios(as_json: JsonOption = False) -> None:
+    """List the built-in scenarios, one line each.
+
+    With --json, a JSON array of {name, description, dims, obstacles, moving_obstacles}.
+    """
     from ..scenarios.load import builtin_descriptions
 
     rows = builtin_descriptions()
+    if as_json:
+        from ..scenarios.load import load_builtin
+
+        out = []
+        for name, description in rows:
+            sc = load_builtin(name).scenario
+            out.append({"name": name, "description": description, "dims": sc.dims,
+                        "obstacles": len(sc.obstacles),
+                        "moving_obstacles": sum(o.is_moving for o in sc.obstacles)})
+        _echo_json(out)
+        return
     width = max((len(n) for n, _ in rows), default=0)
     for name, description in rows:
         typer.echo(f"{name:<{width}}  {description}")
@@ -206,11 +235,17 @@ def compare(
                                       "in 3-D.", min=2, max=3)] = 3,
     rocks: Annotated[int, typer.Option(help="Static obstacles (rocks and pillars) along the "
                                        "track of each random encounter.", min=0, max=100)] = 0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print every run as JSON instead of "
+                                          "the table: one object per scenario and method, with "
+                                          "every metric of metrics.json.")] = False,
 ) -> None:
     """Run scenarios with several methods and print a Markdown table of the results.
 
     ifds: the flow with fixed coefficients; ifds+rolling: with the rolling optimiser;
-    hybrid: with the collision-cone layer too (the default method).
+    hybrid: with the collision-cone layer too (the default method). With --json, a JSON array
+    of one object per scenario (an encounter is named seed/index) and method: scenario,
+    method, every metric of metrics.json, yaw_rate_limit_dps and pitch_rate_limit_dps (null in
+    2-D).
     """
     from ..bench.suite import compare as run_compare
     from ..bench.suite import markdown_table, summary_table
@@ -226,12 +261,16 @@ def compare(
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        table = summary_table(run_compare(scenes, wanted, workers=workers))
+        rows = run_compare(scenes, wanted, workers=workers)
+        table = summary_table(rows)
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
         rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
         table = markdown_table(rows)
-    typer.echo(table, nl=False)
+    if as_json:
+        _echo_json(rows)
+    else:
+        typer.echo(table, nl=False)
     if markdown is not None:
         markdown.write_text(table)
 
