@@ -39,6 +39,7 @@ import io
 import json
 import math
 import os
+import shutil
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -70,6 +71,7 @@ __all__ = [
     "metrics_json",
     "jsonable",
     "written_by_fluidnav",
+    "is_bag",
     "load_run",
     "read_metrics",
 ]
@@ -229,6 +231,13 @@ def written_by_fluidnav(directory: str | Path) -> bool:
     return present <= set(files) | {MARKER}
 
 
+def is_bag(path: Path) -> bool:
+    """A directory holding nothing but a rosbag2's metadata and MCAP files (what
+    ``fluidnav export ros2`` adds to a run directory)."""
+    return path.is_dir() and all(
+        p.is_file() and (p.name == "metadata.yaml" or p.suffix == ".mcap") for p in path.iterdir())
+
+
 def _write_marker(directory: Path, files: Iterable[str]) -> None:
     from ._version import __version__
 
@@ -347,6 +356,8 @@ def write_run(
             stale = d / name
             if stale.is_file() and name not in texts:
                 stale.unlink()
+            elif is_bag(stale):  # an exported ROS 2 bag of the earlier run
+                shutil.rmtree(stale)
         paths = []
         for name, text in texts.items():
             _atomic_write(d / name, text)
