@@ -58,6 +58,7 @@ import numpy as np
 
 from ..errors import FluidnavError, ScenarioError
 from ..flow import FlowParams
+from ..numbers import clean_float
 from ..planners.base import Command, Observation
 from ..sim.config import Scenario
 from ..sim.episode import EpisodeStepper
@@ -278,18 +279,18 @@ class FluidnavEnv(gymnasium.Env):
         return _encode(ob, self.dims, self.max_obstacles, self._low, self._high)
 
     def _info(self, mode: str = "track") -> dict[str, Any]:
-        """Plain values only (they are compared for determinism): time, status, the mode of
-        the last command, clearance."""
+        """Plain values only (they are compared for determinism): time (12 significant
+        digits), status, the mode of the last command, clearance."""
         assert self._stepper is not None and self.scenario is not None
         if self.result is not None:
             r = self.result
-            return {"t_s": float(r.t[-1]), "status": r.status, "mode": str(r.mode[-1]),
+            return {"t_s": clean_float(r.t[-1]), "status": r.status, "mode": str(r.mode[-1]),
                     "clearance_m": float(r.clearance[-1])}
         ob = self._obs
         assert ob is not None
         clearance, _ = self._stepper.world.clearance(ob.position, ob.t,
                                                      self.scenario.vehicle.radius_m)
-        return {"t_s": float(ob.t), "status": "running", "mode": mode,
+        return {"t_s": clean_float(ob.t), "status": "running", "mode": mode,
                 "clearance_m": float(clearance)}
 
 
