@@ -18,7 +18,7 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q -p no:cacheprovider
+	$(BIN)/python -m pytest -v -p no:cacheprovider --durations=10
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

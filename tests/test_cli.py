@@ -92,7 +92,8 @@ def fake(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Path:
     pictures = SimpleNamespace(
         save_trajectory_png=png,
         save_field_png=lambda sc, plane, *, time_s, path: png(sc, path),
-        animate_run=lambda result, d, mp4=None: [png(result, Path(d) / "animation.gif")],
+        animate_run=lambda result, d, mp4=None, progress=None: [
+            png(result, Path(d) / "animation.gif")],
         write_report=lambda d: png(None, Path(d) / "report.html"),
         load_run=lambda d: fake_episode(load_file(Path(d) / "scenario.yaml").scenario),
     )
@@ -478,3 +479,28 @@ def test_compare_random_encounters_summary() -> None:
         assert scenes == 3 and reached + collided + timeout == 3
     hybrid = rows[1]
     assert int(hybrid[2]) == 3 and float(hybrid[5]) > 0  # all reached, clear
+
+
+# -- progress ------------------------------------------------------------------------------------
+
+
+def test_progress_says_once_that_it_compiles(capsys: pytest.CaptureFixture[str]) -> None:
+    import numba
+
+    with cli.shell.progress("simulating", total=10.0, unit="s") as prog:
+        prog(0.5)
+        assert prog._done == 5.0
+        for k in (1, 2):  # two fresh kernels, compiled here (no cache)
+            assert numba.njit(lambda x, k=k: x + k)(1) == 1 + k
+        prog.phase("drawing", total=3.0)
+        prog.advance()
+        assert (prog.label, prog._done) == ("drawing", 1.0)
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == f"fluidnav: {cli.shell.COMPILING} (they are cached for the next runs)..."
+    assert err[1].startswith("fluidnav: compiled 2 kernels in ") and len(err) == 2
+
+
+def test_progress_is_silent_when_nothing_compiles(capsys: pytest.CaptureFixture[str]) -> None:
+    with cli.shell.progress("simulating") as prog:
+        prog(1.0)
+    assert capsys.readouterr().err == ""

@@ -51,22 +51,26 @@ def _run(
     used_seed = loaded.scenario.seed if seed is None else seed
     scenario = dataclasses.replace(loaded.scenario, seed=used_seed)
     run_episode = shell._runner()
-    with shell._progress(loaded.name) as progress:
-        result = run_episode(scenario, seed=used_seed, progress=progress)
-    from ..metrics import episode_metrics
+    with shell.progress(f"simulating {loaded.name}", total=scenario.t_max_s,
+                        unit="s") as prog:
+        result = run_episode(scenario, seed=used_seed, progress=prog)
+        from ..metrics import episode_metrics
 
-    metrics = episode_metrics(result)
-    files = write_run(
-        result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
-        replace_own=replace_own, metrics=metrics,
-    )
-    pictures: list[Path] = []
-    if plot:
-        pictures += shell._picture("trajectory.png", lambda: shell._viz(
-            "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
-    if animate:
-        pictures += shell._picture("the animation", lambda: shell._viz("animate").animate_run(
-            result, out_dir))
+        prog.phase("writing the run directory")
+        metrics = episode_metrics(result)
+        files = write_run(
+            result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
+            replace_own=replace_own, metrics=metrics,
+        )
+        pictures: list[Path] = []
+        if plot:
+            prog.phase("drawing trajectory.png")
+            pictures += shell._picture("trajectory.png", lambda: shell._viz(
+                "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
+        if animate:
+            prog.phase("drawing the animation", total=1.0)
+            pictures += shell._picture("the animation", lambda: shell._viz(
+                "animate").animate_run(result, out_dir, progress=prog))
     record_outputs(out_dir, pictures)
     typer.echo(_summary(loaded.name, metrics, out_dir))
     return loaded, out_dir, files + pictures
@@ -174,6 +178,30 @@ def planners() -> None:
         typer.echo(f"{name:<{width}}  {doc[0] if doc else ''}{where}")
 
 
+def _compare_rows(scenes: list[tuple[str, Any]], methods: list[str],
+                  workers: int) -> list[dict[str, Any]]:
+    """:func:`fluidnav.bench.suite.compare`, one episode at a time, with a progress bar."""
+    from ..bench.suite import compare as run_compare
+    from ..bench.suite import run_one
+
+    run_compare([], methods)  # checks the method names
+    jobs = [(name, sc, m) for name, sc in scenes for m in methods]
+    rows: list[dict[str, Any]] = []
+    with shell.progress("running the episodes", total=len(jobs), unit="episodes") as prog:
+        if workers <= 1 or len(jobs) <= 1:
+            for job in jobs:
+                rows.append(run_one(job))
+                prog.advance()
+            return rows
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for row in pool.map(run_one, jobs):
+                rows.append(row)
+                prog.advance()
+    return rows
+
+
 @app.command()
 @_guard
 def compare(
@@ -212,7 +240,6 @@ def compare(
     ifds: the flow with fixed coefficients; ifds+rolling: with the rolling optimiser;
     hybrid: with the collision-cone layer too (the default method).
     """
-    from ..bench.suite import compare as run_compare
     from ..bench.suite import markdown_table, summary_table
     from ..scenarios.generate import moving_encounters
     from ..scenarios.load import builtin_names, load_scenario
@@ -226,11 +253,11 @@ def compare(
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        table = summary_table(run_compare(scenes, wanted, workers=workers))
+        table = summary_table(_compare_rows(scenes, wanted, workers))
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
-        rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
-        table = markdown_table(rows)
+        table = markdown_table(_compare_rows([(ld.name, ld.scenario) for ld in loaded], wanted,
+                                             workers))
     typer.echo(table, nl=False)
     if markdown is not None:
         markdown.write_text(table)
@@ -255,8 +282,9 @@ def demo(
     )
     sc = loaded.scenario
     plane = f"z={sc.start[2]:g}" if sc.dims == 3 else "z=0"
-    field = shell._picture("field.png", lambda: shell._viz("field").save_field_png(
-        sc, plane, time_s=0.0, path=out_dir / "field.png"))
+    with shell.progress("drawing field.png", total=0):
+        field = shell._picture("field.png", lambda: shell._viz("field").save_field_png(
+            sc, plane, time_s=0.0, path=out_dir / "field.png"))
     record_outputs(out_dir, field)
     names = ", ".join(p.name for p in files + field)
     typer.echo(f"wrote {out_dir}/: {names}")

@@ -48,8 +48,9 @@ def plot(directory: RunDirArg) -> None:
     from ..runs import record_outputs
 
     d = _run_dir(directory)
-    result = _load_run(d)
-    path = Path(shell._viz("plots").save_trajectory_png(result, d / "trajectory.png"))
+    with shell.progress("drawing trajectory.png", total=0):
+        result = _load_run(d)
+        path = Path(shell._viz("plots").save_trajectory_png(result, d / "trajectory.png"))
     record_outputs(d, [path])
     typer.echo(f"wrote {path}")
 
@@ -68,8 +69,10 @@ def animate(
     from ..runs import record_outputs
 
     d = _run_dir(directory)
-    result = _load_run(d)
-    paths = [Path(p) for p in shell._viz("animate").animate_run(result, d, mp4=mp4)]
+    with shell.progress("drawing the animation") as prog:
+        result = _load_run(d)
+        paths = [Path(p) for p in shell._viz("animate").animate_run(result, d, mp4=mp4,
+                                                                   progress=prog)]
     record_outputs(d, paths)
     for p in paths:
         typer.echo(f"wrote {p}")
@@ -98,7 +101,9 @@ def field(
     if not (math.isfinite(time_s) and time_s >= 0.0):
         raise CliError(f"--time-s: must be a finite number >= 0, got {time_s}")
     loaded = load_scenario(scenario)
-    path = shell._viz("field").save_field_png(loaded.scenario, plane_spec, time_s=time_s, path=out)
+    with shell.progress(f"drawing the flow of {loaded.name}", total=0):
+        path = shell._viz("field").save_field_png(loaded.scenario, plane_spec, time_s=time_s,
+                                                  path=out)
     typer.echo(f"wrote {path}")
 
 
@@ -109,7 +114,8 @@ def report(directory: RunDirArg) -> None:
     from ..runs import record_outputs
 
     d = _run_dir(directory)
-    path = Path(shell._viz("report").write_report(d))
+    with shell.progress("writing report.html", total=0):
+        path = Path(shell._viz("report").write_report(d))
     record_outputs(d, [path])
     typer.echo(f"wrote {path}")
 

@@ -13,6 +13,7 @@ import functools
 import importlib
 import os
 import sys
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -27,7 +28,7 @@ except ImportError:  # pragma: no cover - older typer on real click
 
 from ..errors import FluidnavError
 
-__all__ = ["app", "main", "CliError", "ScenarioArg", "RunDirArg"]
+__all__ = ["app", "main", "CliError", "ScenarioArg", "RunDirArg", "Progress", "progress"]
 
 EXIT_BAD_INPUT = 2
 EXIT_BUG = 1
@@ -143,29 +144,175 @@ def _runner() -> Callable[..., Any]:
     return run_episode
 
 
-@contextmanager
-def _progress(label: str) -> Iterator[Callable[[float], None] | None]:
-    """A rich progress bar on stderr while a run goes (none when stderr is not a terminal)."""
+# -- progress --------------------------------------------------------------------------------
+
+COMPILING = "compiling the kernels, first run only"
+
+
+class _CompileWatch:
+    """Numba's compilations while a command runs (its event API; a cache hit is no event).
+
+    ``on_change(compiling)`` is called when the first kernel of a batch starts compiling and
+    when the last one ends; ``count`` and ``seconds`` add up what was compiled.
+    """
+
+    def __init__(self, on_change: Callable[[bool], None]) -> None:
+        self.on_change = on_change
+        self.count = 0
+        self.seconds = 0.0
+        self._depth = 0
+        self._t0 = 0.0
+        self._listener: Any = None
+
+    def __enter__(self) -> _CompileWatch:
+        try:
+            from numba.core import event
+        except ImportError:  # pragma: no cover - numba is a dependency
+            return self
+        watch = self
+
+        class Listener(event.Listener):
+            def on_start(self, ev: Any) -> None:
+                watch._start()
+
+            def on_end(self, ev: Any) -> None:
+                watch._end()
+
+        self._listener = Listener()
+        event.register("numba:compile", self._listener)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._listener is not None:
+            from numba.core import event
+
+            event.unregister("numba:compile", self._listener)
+            self._listener = None
+
+    def _start(self) -> None:
+        self._depth += 1
+        if self._depth == 1:
+            self._t0 = time.perf_counter()
+            self.on_change(True)
+
+    def _end(self) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self.count += 1
+            self.seconds += time.perf_counter() - self._t0
+            self.on_change(False)
+
+
+class Progress:
+    """What a long command is doing, on stderr.
+
+    On a terminal: a bar with what is being done, the amount done of ``total`` (in ``unit``),
+    the time elapsed and the time left; while numba compiles a kernel (the first run after
+    installing) it says so. Elsewhere (a pipe, a log, a test) only the compile notice is
+    written, once, so that output stays clean. Call it with a fraction (as
+    :func:`fluidnav.sim.episode.run_episode` does), or use :meth:`advance` and :meth:`phase`.
+    """
+
+    def __init__(self, label: str, total: float, unit: str, bar: Any) -> None:
+        self.label = label
+        self.total = float(total)
+        self.unit = unit
+        self._bar = bar
+        self._task: Any = None
+        self._done = 0.0
+        self._noted = False
+        if bar is not None:
+            self._task = bar.add_task(label, total=self.total or None, unit=unit)
+
+    def __call__(self, fraction: float) -> None:
+        """Set the amount done to ``fraction`` of the total."""
+        self.update(min(max(float(fraction), 0.0), 1.0) * self.total)
+
+    def update(self, done: float) -> None:
+        """Set the amount done (in ``unit``)."""
+        self._done = float(done)
+        if self._bar is not None:
+            self._bar.update(self._task, completed=self._done)
+
+    def advance(self, n: float = 1.0) -> None:
+        """Add ``n`` to the amount done."""
+        self.update(self._done + n)
+
+    def phase(self, text: str, total: float = 0.0, unit: str = "") -> None:
+        """Say what is being done now (``drawing trajectory.png``), with a new total (0: no
+        end known) in a new unit."""
+        self.label = text
+        self.total, self._done, self.unit = float(total), 0.0, unit
+        if self._bar is not None:
+            self._bar.update(self._task, description=text, total=self.total or None,
+                             completed=0.0, unit=unit)
+
+    def _compiling(self, now: bool) -> None:
+        if self._bar is not None:
+            text = f"{COMPILING} ({self.label})" if now else self.label
+            self._bar.update(self._task, description=text)
+        elif now and not self._noted:
+            self._noted = True
+            sys.stderr.write(f"fluidnav: {COMPILING} (they are cached for the next runs)...\n")
+            sys.stderr.flush()
+
+
+def _is_terminal() -> bool:
     isatty = getattr(sys.stderr, "isatty", None)
-    if not (callable(isatty) and isatty()):
-        yield None  # not a terminal: no bar (and no rich import)
+    return bool(callable(isatty) and isatty())
+
+
+@contextmanager
+def progress(label: str, *, total: float = 1.0, unit: str = "") -> Iterator[Progress]:
+    """A :class:`Progress` on stderr for the duration of the block.
+
+    Parameters
+    ----------
+    label : str
+        What is done (``simulating harbour``).
+    total : float
+        The amount to do, in ``unit`` (0: unknown, a bar without an end).
+    unit : str
+        ``s simulated``, ``episodes``, ``frames``; empty for a percentage.
+    """
+    if not _is_terminal():
+        p = Progress(label, total, unit, None)
+        with _CompileWatch(p._compiling) as watch:
+            yield p
+        if watch.count:
+            n = watch.count
+            sys.stderr.write(f"fluidnav: compiled {n} kernel{'' if n == 1 else 's'} in "
+                             f"{watch.seconds:.0f} s\n")
         return
     from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import (
+        BarColumn,
+        ProgressColumn,
+        SpinnerColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.progress import Progress as Bar
+    from rich.text import Text
 
-    console = Console(stderr=True)
+    class Amount(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            unit = task.fields.get("unit", "")
+            if task.total is None:
+                return Text(f"{task.completed:.0f} {unit}" if unit else "")
+            if unit:
+                return Text(f"{task.completed:.0f}/{task.total:.0f} {unit}")
+            return Text(f"{task.percentage:>3.0f}%")
 
-    with Progress(
-        TextColumn("[bold]{task.description}"), BarColumn(),
-        TextColumn("{task.percentage:>3.0f}% of t_max"), TimeElapsedColumn(),
-        console=console, transient=True,
+    with Bar(
+        SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), Amount(),
+        TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
+        console=Console(stderr=True), transient=True,
     ) as bar:
-        task = bar.add_task(label, total=1.0)
-
-        def update(fraction: float) -> None:
-            bar.update(task, completed=min(max(float(fraction), 0.0), 1.0))
-
-        yield update
+        p = Progress(label, total, unit, bar)
+        with _CompileWatch(p._compiling):
+            yield p
 
 
 def _version(value: bool) -> None:

@@ -15,6 +15,7 @@ store only the part of each frame that changed; the MP4 through the ffmpeg binar
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -356,7 +357,7 @@ class _Scene:
 
 def animate_run(
     result: EpisodeResult, out_dir: str | Path, *, mp4: bool | None = None, fps: int = 12,
-    max_frames: int = 150, dpi: int = 80,
+    max_frames: int = 150, dpi: int = 80, progress: Callable[[float], None] | None = None,
 ) -> list[Path]:
     """Write ``animation.gif`` (and ``animation.mp4``) of a run into ``out_dir``.
 
@@ -375,6 +376,8 @@ def animate_run(
         frames is one frame per 2 s of simulated time).
     dpi : int
         Pixels per inch (the figure is 8 x 8 in for a 3-D run, 8 x 7 in for a 2-D run).
+    progress : callable, optional
+        Called with the fraction of the frames drawn, after each frame.
 
     Returns
     -------
@@ -414,6 +417,8 @@ def animate_run(
             if palette is None:
                 palette = _palette(rgb)
             images.append(img.quantize(palette=palette, dither=Image.Dither.NONE))
+            if progress is not None:
+                progress((f + 1) / len(frames))
     finally:
         if writer is not None:
             writer.close()
