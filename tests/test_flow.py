@@ -383,3 +383,85 @@ def test_bad_points_are_errors() -> None:
         ubar((0, 0, 0), (0, 0), oset, FlowParams())
     with pytest.raises(FlowError, match="dt: must be > 0, got 0"):
         integrate_point_model((0, 0, 0), (1, 0, 0), [], FlowParams(), dt=0, tol=1, max_steps=3)
+
+
+# -- the weights left out (kernel.weights_into) ------------------------------------------------
+
+
+def _crowd(k: int, rng: np.random.Generator, radius: float = 60.0) -> list[Obstacle]:
+    """``k`` obstacles of every shape within ``radius`` of the origin, some moving."""
+    out: list[Obstacle] = []
+    makers = (
+        lambda c, s: sphere(c, s),
+        lambda c, s: cuboid(c, (s, 0.6 * s, 0.8 * s), orientation=rng.uniform(-1, 1, 3)),
+        lambda c, s: cylinder(c, s, 4 * s),
+        lambda c, s: superquadric(c, (s, s, 0.7 * s), rng.uniform(0.5, 3.0, 3)),
+        lambda c, s: ellipsoid(c, (s, 0.5 * s, s), velocity=tuple(rng.uniform(-1.5, 1.5, 3))),
+    )
+    while len(out) < k:
+        c = rng.uniform(-radius, radius, 3)
+        s = rng.uniform(0.5, 4.0)
+        if np.linalg.norm(c) <= radius and np.linalg.norm(c) > 3 * s + 1.0:
+            out.append(makers[len(out) % len(makers)](c, s))
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(9, 120), st.integers(0, 2**32 - 1), params_strategy)
+def test_weights_left_out_move_the_flow_by_at_most_1e_9_of_its_speed(
+    k: int, seed: int, params: FlowParams
+) -> None:
+    from fluidnav.flow.kernel import weights_into
+    from fluidnav.flow.params import WEIGHT_TOL
+
+    rng = np.random.default_rng(seed)
+    oset = ObstacleSet.from_obstacles(_crowd(k, rng))
+    pts = rng.uniform(-40.0, 40.0, (30, 3))
+    pts = pts[np.min(oset.gamma(pts), axis=-1) > 1.01]  # outside every envelope
+    goal = rng.uniform(-80.0, 80.0, 3)
+    fast = ubar(pts, goal, oset, params)
+    slow = np.array([ubar_numpy(p, goal, oset, params) for p in pts]).reshape(fast.shape)
+    assert np.max(np.abs(fast - slow), initial=0.0) <= (WEIGHT_TOL + 1e-12) * params.speed
+    # and some weights were left out
+    vmax = float(np.max(np.linalg.norm(oset.velocities, axis=1)))
+    kept = [weights_into(g, np.ones(k), params.speed, vmax, np.empty(k))
+            for g in oset.gamma(pts)]
+    assert not kept or min(kept) < k
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(1.0, 1e12), min_size=2, max_size=200),
+       st.floats(0.2, 3.0), st.floats(0.0, 3.0))
+def test_weights_left_out_add_up_to_less_than_the_bound(
+    gammas: list[float], speed: float, vmax: float
+) -> None:
+    from fluidnav.flow.kernel import weights_into
+    from fluidnav.flow.params import WEIGHT_NEAR, WEIGHT_TOL
+
+    gam = np.array(gammas)
+    w = np.empty(len(gam))
+    kept = weights_into(gam, np.ones(len(gam)), speed, vmax, w)
+    exact = weights(gam)
+    out = w == 0.0
+    assert kept == np.count_nonzero(~out)
+    if len(gam) <= WEIGHT_NEAR:
+        assert kept == len(gam)
+    # what was left out weighs less than the bound of the flow's move (WEIGHT_TOL U)
+    assert float(np.sum(exact[out])) <= WEIGHT_TOL * speed / (8.0 * (speed + 2.0 * vmax))
+    assert w.sum() == pytest.approx(1.0, rel=1e-12)
+    np.testing.assert_allclose(w[~out], exact[~out] / exact[~out].sum(), rtol=1e-9)
+
+
+def test_few_weights_are_all_computed_as_before() -> None:
+    """Up to WEIGHT_NEAR active obstacles, weights_into is the plain loop, bit for bit."""
+    from fluidnav.flow.kernel import _weights_all, weights_into
+
+    rng = np.random.default_rng(5)
+    for k in range(2, 9):
+        gam = 1.0 + rng.uniform(0.0, 50.0, k) ** 3
+        tp = np.where(rng.random(k) < 0.2, 0.0, 1.0)
+        tp[0] = 1.0
+        a, b = np.empty(k), np.empty(k)
+        weights_into(gam, tp, 1.5, 0.5, a)
+        _weights_all(gam, tp, b)
+        assert np.array_equal(a, b)

@@ -14,10 +14,10 @@ exists, the flow is turned back along itself. Outside every envelope nothing is 
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from ..errors import FlowError
 from ..geometry.superquadric import FloatArray, _as_points, gamma_grad_local
@@ -35,10 +35,12 @@ from .params import (
     P_THETA,
     P_U,
     VERTICAL,
+    WEIGHT_NEAR,
+    WEIGHT_TOL,
     FlowParams,
 )
 
-__all__ = ["ubar", "ubar_point_into", "ubar_many_into"]
+__all__ = ["ubar", "ubar_point_into", "ubar_many_into", "weights_into"]
 
 
 @njit(cache=True, inline="always")
@@ -65,6 +67,189 @@ def _taper(gap: float, reach: float) -> float:  # pragma: no cover - compiled
         return 0.0
     s = (gap - reach) / reach
     return 1.0 - s * s * (3.0 - 2.0 * s)
+
+
+@njit(cache=True)
+def _weights_all(gam: FloatArray, tp: FloatArray, w: FloatArray) -> None:  # pragma: no cover
+    """Every normalised weight (P 7) into ``w``: ``w_k = tp_k / prod_{i != k} f_ki``,
+    ``f_ki = 1 + tp_i g_k / g_i``, ``g = max(Gamma - 1, G_FLOOR)``; 0 where ``tp_k = 0``."""
+    nk = gam.shape[0]
+    ginv = np.empty(nk)
+    for k in range(nk):
+        g = gam[k] - 1.0
+        ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
+    wsum = 0.0
+    for k in range(nk):
+        w[k] = 0.0
+        if tp[k] == 0.0:
+            continue
+        g = gam[k] - 1.0
+        gk = g if g > G_FLOOR else G_FLOOR
+        prod = 1.0
+        for i in range(nk):
+            if i != k:
+                prod *= 1.0 + gk * ginv[i]
+        w[k] = tp[k] / prod
+        wsum += w[k]
+    if not (wsum > 0.0 and wsum < math.inf):
+        _weights_log(gam, tp, ginv, tp > 0.0, w)
+        return
+    for k in range(nk):
+        w[k] /= wsum
+
+
+@njit(cache=True)
+def _weights_log(gam: FloatArray, tp: FloatArray, ginv: FloatArray, keep: np.ndarray,
+                 w: FloatArray) -> None:  # pragma: no cover - compiled
+    """The weights of the rows ``keep`` by logarithms (the products under- or overflow)."""
+    nk = gam.shape[0]
+    lw = np.empty(nk)
+    lmax = -math.inf
+    for k in range(nk):
+        lw[k] = -math.inf
+        if not keep[k]:
+            continue
+        g = gam[k] - 1.0
+        gk = g if g > G_FLOOR else G_FLOOR
+        s = math.log(tp[k])
+        for i in range(nk):
+            if i != k:
+                s -= math.log1p(gk * ginv[i])
+        lw[k] = s
+        if s > lmax:
+            lmax = s
+    wsum = 0.0
+    for k in range(nk):
+        w[k] = math.exp(lw[k] - lmax) if keep[k] else 0.0
+        wsum += w[k]
+    for k in range(nk):
+        w[k] /= wsum
+
+
+@njit(cache=True)
+def _product_all(x: float, ginv: FloatArray) -> float:  # pragma: no cover - compiled
+    """``prod_i (1 + x ginv_i)`` over every row, in four interleaved running products (the
+    multiplications of one chain wait for each other; four chains do not)."""
+    n = ginv.shape[0]
+    p0 = p1 = p2 = p3 = 1.0
+    i = 0
+    while i + 4 <= n:
+        p0 *= 1.0 + x * ginv[i]
+        p1 *= 1.0 + x * ginv[i + 1]
+        p2 *= 1.0 + x * ginv[i + 2]
+        p3 *= 1.0 + x * ginv[i + 3]
+        i += 4
+    while i < n:
+        p0 *= 1.0 + x * ginv[i]
+        i += 1
+    return (p0 * p1) * (p2 * p3)
+
+
+# Long for a kernel: the weights are the only O(K^2) part of the flow; the bound that lets most
+# of them out with many obstacles in view and the weights kept share their loops and arrays.
+@njit(cache=True)
+def weights_into(
+    gam: FloatArray, tp: FloatArray, speed: float, vmax: float, w: FloatArray
+) -> int:  # pragma: no cover - compiled
+    """The normalised weights (P 7) into ``w``, leaving out those that cannot matter.
+
+    ``w_k = tp_k / prod_{i != k} f_ki`` with ``f_ki = 1 + tp_i g_k / g_i`` over the obstacles
+    with ``tp_k > 0`` (``g = max(Gamma - 1, G_FLOOR)``, ``tp`` the influence taper), normalised
+    to sum 1. That costs O(K^2), but the weights fall off geometrically with the rank of ``g``.
+    Leaving out a set F of weights and normalising the rest moves the flow by at most
+    ``8 (U + 2 V) sum_F w~_k`` (every ``||M_k - I|| <= 4``, ``||u - v|| <= U + V`` with V the
+    fastest obstacle's speed, and the weights move by ``2 sum_F w~_k`` in total, which also
+    bounds the change of a weighted reference velocity by ``2 V sum_F w~_k``). So the weights
+    left out add up to at most ``T = WEIGHT_TOL U / (8 (U + 2 V))``, and the flow moves by at
+    most ``WEIGHT_TOL U``. With K active obstacles, two tests leave a weight out:
+
+    1. with ``m`` the obstacle of least ``g`` and J the ``WEIGHT_NEAR`` of least ``g``,
+       ``w~_k <= w_k / w_m <= B_k = (tp_k / tp_m) (f_mk / f_km) prod_{i in J; i != k, m}
+       f_mi / f_ki`` (the factors left out, ``f_mi / f_ki``, are <= 1 since ``g_m <= g_k``):
+       out when ``B_k <= T / (2 K)``;
+    2. of the rest, whose weights are then computed over all K obstacles, out when
+       ``w_k / sum_rest w <= T / (2 K)`` (that ratio is at least ``w~_k``).
+
+    With at most ``WEIGHT_NEAR`` active obstacles none is left out and every weight is
+    computed as :func:`_weights_all` does, the same bit for bit.
+
+    Returns the number of weights kept.
+    """
+    nk = gam.shape[0]
+    if nk == 1:
+        w[0] = 1.0
+        return 1
+    ginv = np.empty(nk)
+    near = np.empty(WEIGHT_NEAR, dtype=np.int64)  # the least g first
+    near_g = np.empty(WEIGHT_NEAR)
+    n_near = 0
+    n_active = 0
+    for k in range(nk):
+        g = gam[k] - 1.0
+        ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
+        if tp[k] == 0.0:
+            continue
+        n_active += 1
+        gk = g if g > G_FLOOR else G_FLOOR
+        if n_near < WEIGHT_NEAR or gk < near_g[n_near - 1]:
+            j = n_near if n_near < WEIGHT_NEAR else WEIGHT_NEAR - 1
+            while j > 0 and near_g[j - 1] > gk:
+                near[j], near_g[j] = near[j - 1], near_g[j - 1]
+                j -= 1
+            near[j], near_g[j] = k, gk
+            n_near = min(n_near + 1, WEIGHT_NEAR)
+    if n_active <= WEIGHT_NEAR:
+        _weights_all(gam, tp, w)
+        return n_active
+    m, gm = near[0], near_g[0]
+    cut = WEIGHT_TOL * speed / (8.0 * (speed + 2.0 * vmax)) / (2.0 * n_active)
+    # B_k = num / den; the factors f_mi of J (i != m) are the same for every k outside J
+    f_m = np.empty(n_near)
+    f_m_all = 1.0
+    for j in range(1, n_near):
+        f_m[j] = 1.0 + gm * ginv[near[j]]
+        f_m_all *= f_m[j]
+    keep = np.zeros(nk, dtype=np.bool_)
+    wsum = 0.0
+    for k in range(nk):
+        w[k] = 0.0
+        if tp[k] == 0.0:
+            continue
+        g = gam[k] - 1.0
+        gk = g if g > G_FLOOR else G_FLOOR
+        if k != m:
+            num = tp[k] * (1.0 + gm * ginv[k])
+            den = tp[m] * (1.0 + gk * ginv[m])
+            if gk > near_g[n_near - 1]:  # k is not in J
+                num *= f_m_all
+                for j in range(1, n_near):
+                    den *= 1.0 + gk * ginv[near[j]]
+            else:
+                for j in range(1, n_near):
+                    if near[j] != k:
+                        num *= f_m[j]
+                        den *= 1.0 + gk * ginv[near[j]]
+            if num <= cut * den:
+                continue
+        keep[k] = True
+        # f_kk = 1 + tp_k: the product over every row, divided by it
+        w[k] = tp[k] * (1.0 + tp[k]) / _product_all(gk, ginv)
+        wsum += w[k]
+    if not (wsum > 0.0 and wsum < math.inf):
+        _weights_log(gam, tp, ginv, keep, w)
+        wsum = 1.0
+    n_keep = 0
+    total = 0.0
+    for k in range(nk):
+        if keep[k] and w[k] / wsum <= cut:
+            keep[k] = False
+            w[k] = 0.0
+        if keep[k]:
+            n_keep += 1
+            total += w[k]
+    for k in range(nk):
+        w[k] /= total
+    return n_keep
 
 
 # One function, long: the hot path. Its passes (Gamma and normals, weights, reference
@@ -105,13 +290,13 @@ def ubar_point_into(
             out[i] = u[i]
         return
 
-    # pass 1: Gamma, gradient (world), distance to centre, per obstacle
+    # pass 1: Gamma, gradient (obstacle frame), distance to centre, per obstacle
     gam = np.empty(nk)
-    nrm = np.empty((nk, d))
-    dk = np.empty(nk)
+    gl = np.empty((nk, d))  # gradient in the obstacle's frame
+    dd2 = np.empty(nk)  # squared distance to the centre
     tp = np.empty(nk)
     x = np.empty(d)
-    gl = np.empty(d)
+    nrm = np.empty(d)  # gradient in the world frame, of the obstacle at hand
     reach = prm[P_INF]
     n_active = 0
     for k in range(nk):
@@ -122,71 +307,36 @@ def ubar_point_into(
                 acc += (p[j] - obs[k, C_CENTER + j]) * obs[k, C_ROT + j * d + i]
             x[i] = acc
             dd += acc * acc
-        dk[k] = math.sqrt(dd)
-        size = 0.0
-        for i in range(d):
-            size += obs[k, C_AXES + i] * obs[k, C_AXES + i]
-        tp[k] = _taper(dk[k] - math.sqrt(size), reach)
+        dd2[k] = dd
+        if dd <= reach * reach:  # sqrt(dd) <= reach (sqrt(r * r) == r in IEEE arithmetic)
+            tp[k] = 1.0
+        else:
+            size = 0.0
+            for i in range(d):
+                size += obs[k, C_AXES + i] * obs[k, C_AXES + i]
+            tp[k] = _taper(math.sqrt(dd) - math.sqrt(size), reach)
         if tp[k] == 0.0:
             gam[k] = math.inf
             continue
         n_active += 1
-        gam[k] = gamma_grad_local(x, obs[k, C_AXES : C_AXES + d], obs[k, C_EXPS : C_EXPS + d], gl)
-        for i in range(d):
-            acc = 0.0
-            for j in range(d):
-                acc += obs[k, C_ROT + i * d + j] * gl[j]
-            nrm[k, i] = acc
+        gam[k] = gamma_grad_local(x, obs[k, C_AXES : C_AXES + d], obs[k, C_EXPS : C_EXPS + d],
+                                  gl[k])
 
     if n_active == 0:
         for i in range(d):
             out[i] = u[i]
         return
 
-    # weights (P 7): w_k = taper_k / prod_{i != k} (1 + taper_i g_k / g_i)
+    # weights (P 7), leaving out those that cannot move the flow by WEIGHT_TOL U
+    vmax2 = 0.0
+    for k in range(nk):
+        if tp[k] > 0.0:
+            vn2 = 0.0
+            for i in range(d):
+                vn2 += obs[k, C_VEL + i] * obs[k, C_VEL + i]
+            vmax2 = max(vmax2, vn2)
     w = np.zeros(nk)
-    if nk == 1:
-        w[0] = 1.0
-    else:
-        ginv = np.empty(nk)
-        for k in range(nk):
-            g = gam[k] - 1.0
-            ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
-        wsum = 0.0
-        for k in range(nk):
-            if tp[k] == 0.0:
-                continue
-            g = gam[k] - 1.0
-            gk = g if g > G_FLOOR else G_FLOOR
-            prod = 1.0
-            for i in range(nk):
-                if i != k:
-                    prod *= 1.0 + gk * ginv[i]
-            w[k] = tp[k] / prod
-            wsum += w[k]
-        if not (wsum > 0.0 and wsum < math.inf):
-            # many obstacles: the products under- or overflow; take logarithms
-            lw = np.empty(nk)
-            lmax = -math.inf
-            for k in range(nk):
-                lw[k] = -math.inf
-                if tp[k] == 0.0:
-                    continue
-                g = gam[k] - 1.0
-                gk = g if g > G_FLOOR else G_FLOOR
-                s = math.log(tp[k])
-                for i in range(nk):
-                    if i != k:
-                        s -= math.log1p(gk * ginv[i])
-                lw[k] = s
-                if s > lmax:
-                    lmax = s
-            wsum = 0.0
-            for k in range(nk):
-                w[k] = math.exp(lw[k] - lmax) if tp[k] > 0.0 else 0.0
-                wsum += w[k]
-        for k in range(nk):
-            w[k] /= wsum
+    weights_into(gam, tp, big_u, math.sqrt(vmax2), w)
 
     # reference velocity of the moving obstacles (P 9)
     lam = prm[P_LAM]
@@ -225,15 +375,20 @@ def ubar_point_into(
     for k in range(nk):
         if w[k] == 0.0:
             continue
+        for i in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += obs[k, C_ROT + i * d + j] * gl[k, j]
+            nrm[i] = acc
         # scale n by its largest component (every term is invariant to the scale of n, and
         # a gradient of 1e-160 near a centre would underflow n.n)
         scale = 0.0
         for i in range(d):
-            scale = max(scale, abs(nrm[k, i]))
+            scale = max(scale, abs(nrm[i]))
         nn = 0.0
         if scale > 0.0:
             for i in range(d):
-                n[i] = nrm[k, i] / scale
+                n[i] = nrm[i] / scale
                 nn += n[i] * n[i]
         if nn == 0.0:
             # no normal at the centre: take the direction against the flow
@@ -254,7 +409,7 @@ def ubar_point_into(
                 for i in range(d):
                     out[i] += w[k] * a[i]
                 continue
-        prod = dk[k] * dg
+        prod = math.sqrt(dd2[k]) * dg
         f = math.exp(1.0 - 1.0 / prod) if prod > 1e-300 else 0.0
         na = 0.0
         for i in range(d):
@@ -305,7 +460,8 @@ def ubar_many_into(
 # -- the public functions -------------------------------------------------------------------
 
 
-def _check_inputs(points: Any, goal: Any, obstacles: ObstacleSet) -> tuple[FloatArray, FloatArray]:
+def _check_inputs(points: ArrayLike, goal: ArrayLike,
+                  obstacles: ObstacleSet) -> tuple[FloatArray, FloatArray]:
     d = obstacles.dim
     pts = _as_points(points, d)
     g = np.asarray(goal, dtype=np.float64)
@@ -318,7 +474,30 @@ def _check_inputs(points: Any, goal: Any, obstacles: ObstacleSet) -> tuple[Float
     return pts, g
 
 
-def ubar(points: Any, goal: Any, obstacles: ObstacleSet, params: FlowParams) -> FloatArray:
+@njit(cache=True)
+def _ubar_checked(
+    points: FloatArray, goal: FloatArray, obs: FloatArray, prm: FloatArray, out: FloatArray
+) -> int:  # pragma: no cover - compiled
+    """:func:`ubar_many_into` with the finiteness checks compiled in: 0, or 1 for a point not
+    finite, 2 for the goal, 3 for a flow not finite."""
+    for i in range(goal.shape[0]):
+        if not math.isfinite(goal[i]):
+            return 2
+    for j in range(points.shape[0]):
+        for i in range(points.shape[1]):
+            if not math.isfinite(points[j, i]):
+                return 1
+    for j in range(points.shape[0]):
+        ubar_point_into(points[j], goal, obs, prm, out[j])
+        for i in range(out.shape[1]):
+            if not math.isfinite(out[j, i]):
+                return 3
+    return 0
+
+
+def ubar(
+    points: ArrayLike, goal: ArrayLike, obstacles: ObstacleSet, params: FlowParams
+) -> FloatArray:
     """The interfered flow ``ubar`` at points.
 
     Parameters
@@ -344,11 +523,25 @@ def ubar(points: Any, goal: Any, obstacles: ObstacleSet, params: FlowParams) -> 
     >>> v.shape
     (3,)
     """
-    pts, g = _check_inputs(points, goal, obstacles)
-    flat = np.ascontiguousarray(pts.reshape(-1, obstacles.dim))
-    out = np.empty_like(flat)
-    ubar_many_into(flat, g, np.ascontiguousarray(obstacles.data), params.array, out)
-    if not np.all(np.isfinite(out)):
+    d = obstacles.dim
+    pts = _as_points(points, d)
+    g = np.asarray(goal, dtype=np.float64)
+    if g.shape != (d,):
+        raise FlowError(f"goal: must have shape ({d},), got {g.shape}")
+    flat = pts.reshape(-1, d)
+    if not flat.flags.c_contiguous:
+        flat = np.ascontiguousarray(flat)
+    if not g.flags.c_contiguous:
+        g = np.ascontiguousarray(g)
+    data = obstacles.data
+    if not data.flags.c_contiguous:
+        data = np.ascontiguousarray(data)
+    out = np.empty(flat.shape)
+    code = _ubar_checked(flat, g, data, params.array, out)
+    if code == 1:
+        raise FlowError("points: must be finite, got a NaN or infinite coordinate")
+    if code == 2:
+        raise FlowError(f"goal: must be finite, got {g.tolist()}")
+    if code == 3:
         raise FlowError("flow: not finite at some point (check the obstacles and the goal)")
     return out.reshape(pts.shape)
-
