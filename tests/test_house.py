@@ -17,7 +17,7 @@ KERNEL_NOTE_LINES = 8
 (within this many lines of its decorator) says why it is long."""
 
 FLOORS: dict[str, int] = {
-    "errors": 0, "registry": 0, "vehicles.params": 0, "_version": 0,
+    "errors": 0, "registry": 0, "vehicles.params": 0, "_version": 0, "_cache": 0,
     "geometry": 1,
     "obstacles": 2,
     "flow": 3, "cones": 3,
@@ -25,7 +25,7 @@ FLOORS: dict[str, int] = {
     "vehicles": 5, "sensing": 5, "planners": 5,
     "sim": 6,
     "metrics": 7,
-    "runs": 8, "scenarios": 8, "bench": 8,
+    "runs": 8, "scenarios": 8, "bench": 8, "warmup": 8,
     "export": 9, "viz": 9,
     "cli": 10, "__main__": 10, "__init__": 10,
 }

@@ -217,6 +217,39 @@ def test_validation_messages(make: object, message: str) -> None:
     assert isinstance(err.value, ValueError)
 
 
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: sphere((1.0, 2.0), 3.0),
+         "sphere: center must have 3 components (a sphere is 3-D; in the plane use fn.circle), "
+         "got [1.0, 2.0]"),
+        (lambda: cuboid((1.0, 2.0), (1.0, 1.0, 1.0)),
+         "cuboid: center must have 3 components (a cuboid is 3-D; in the plane use "
+         "fn.rectangle), got [1.0, 2.0]"),
+        (lambda: circle((1.0, 2.0, 3.0), 1.0),
+         "circle: center must have 2 components (a circle is 2-D; in 3-D use fn.sphere), got "
+         "[1.0, 2.0, 3.0]"),
+        (lambda: ObstacleSet.from_obstacles((1.0, 2.0, 3.0)),  # type: ignore[arg-type]
+         "obstacles[0]: must be an Obstacle (fn.sphere(...), fn.circle(...), ...), got float 1.0"),
+        (lambda: ObstacleSet.from_obstacles(sphere((0, 0, 0), 1.0)),  # type: ignore[arg-type]
+         "obstacles: must be a list of obstacles, got one (write [it])"),
+        (lambda: ObstacleSet.from_obstacles([{"shape": "sphere"}]),  # type: ignore[list-item]
+         "obstacles[0]: must be an Obstacle (fn.sphere(...), fn.circle(...), ...), got dict "
+         "{'shape': 'sphere'}"),
+    ],
+)
+def test_the_wrong_kind_of_input_says_what_to_give(make: object, message: str) -> None:
+    with pytest.raises(ObstacleError) as err:
+        make()  # type: ignore[operator]
+    assert str(err.value) == message
+
+
+def test_a_tuple_of_obstacles_and_an_array_velocity_are_fine() -> None:
+    rock = sphere(np.array([1.0, 2.0, 3.0]), 1.0, velocity=np.array([0.5, 0.0, 0.0]))
+    assert rock.velocity == (0.5, 0.0, 0.0) and rock.is_moving
+    assert len(ObstacleSet.from_obstacles((rock, rock.grown(1.0)))) == 2
+
+
 def test_mixed_dimensions_in_a_set_are_refused() -> None:
     with pytest.raises(ObstacleError, match="obstacle 'flat': is 2-D in a 3-D set"):
         ObstacleSet.from_obstacles([sphere((0, 0, 0), 1.0), circle((0, 0), 1.0, id="flat")])

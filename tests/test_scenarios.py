@@ -411,7 +411,29 @@ MESSAGES: list[tuple[str, Any, str]] = [
                           "obstacles": [{"shape": "sphere", "center_m": [5, 5, 0],
                                          "radius_m": 1}]},
      "obstacles[0].shape: 'sphere' is a 3-D shape, in a 2-D scenario (use one of circle, "
-     "ellipse, rectangle, superellipse)"),
+     "ellipse, rectangle, superellipse, with [x, y] positions)"),
+    ("3-D shape with a 2-D centre", {"schema_version": 1, "dims": 2,
+                                     "start": {"position_m": [0, 0]},
+                                     "goal": {"position_m": [9, 0]},
+                                     "obstacles": [{"shape": "cuboid", "center_m": [5, 5],
+                                                    "half_extents_m": [1, 2]}]},
+     "obstacles[0].shape: 'cuboid' is a 3-D shape, in a 2-D scenario (use one of circle, "
+     "ellipse, rectangle, superellipse, with [x, y] positions)"),
+    ("3 angles in 2-D", {"schema_version": 1, "dims": 2, "start": {"position_m": [0, 0]},
+                         "goal": {"position_m": [90, 0]},
+                         "obstacles": [{"shape": "ellipse", "center_m": [50, 5],
+                                        "semi_axes_m": [5, 2], "orientation_deg": [30, 0, 0]}]},
+     "obstacles[0].orientation_deg: must be one number in a 2-D scenario (the yaw, deg), got "
+     "[30, 0, 0]"),
+    ("start above the surface", _with(start={"position_m": [0, 0, -5]}),
+     "start.position_m: z is the depth (positive down, 0 at the sea surface) and must be >= 0, "
+     "got -5 (above the surface)"),
+    ("goal above the surface", _with(goal={"position_m": [100, 0, -0.5]}),
+     "goal.position_m: z is the depth (positive down, 0 at the sea surface) and must be >= 0, "
+     "got -0.5 (above the surface)"),
+    ("waypoint above the surface", _with(waypoints_m=[[50, 30, 10], [60, 30, -1]]),
+     "waypoints_m[1]: z is the depth (positive down, 0 at the sea surface) and must be >= 0, "
+     "got -1 (above the surface)"),
     ("depth order", _with(depth_limits_m=[30, 10]),
      "depth_limits_m: must be [min, max] with min < max, got [30, 10]"),
     ("depth start", _with(depth_limits_m=[25, 50]),

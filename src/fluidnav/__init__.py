@@ -24,6 +24,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from ._cache import ensure_cache_dir as _ensure_cache_dir
 from ._version import __version__
 from .errors import (
     FlowError,
@@ -33,6 +34,8 @@ from .errors import (
     PlannerError,
     ScenarioError,
 )
+
+_ensure_cache_dir()  # before any kernel is defined (numba reads NUMBA_CACHE_DIR then)
 
 _LAZY: dict[str, str] = {
     # the flow (SPEC 2-4)

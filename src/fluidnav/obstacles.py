@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from . import geometry
 from .errors import ObstacleError
@@ -75,7 +76,7 @@ def _vec(name: str, value: Any, dim: int | None = None) -> Vec:
     return tuple(float(x) for x in arr)
 
 
-def _points(points: Any, dim: int) -> FloatArray:
+def _points(points: ArrayLike, dim: int) -> FloatArray:
     """Points as a float array whose last axis has length ``dim``, all finite."""
     try:
         arr = np.asarray(points, dtype=np.float64)
@@ -149,7 +150,8 @@ class Obstacle:
         if max(exps) > 32.0:
             raise ObstacleError(f"{where}.exponents: must be <= 32, got {list(exps)}")
         orient = _vec(f"{where}.orientation", self.orientation, 3)
-        vel = _vec(f"{where}.velocity", self.velocity or (0.0,) * dim, dim)
+        vel = _vec(f"{where}.velocity", (0.0,) * dim if len(self.velocity) == 0 else
+                   self.velocity, dim)
         traj: tuple[Vec, ...] | None = None
         if self.trajectory is not None:
             rows = [
@@ -226,12 +228,8 @@ class Obstacle:
 
     def at(self, t: float) -> Obstacle:
         """This obstacle moved to time ``t``, as a constant-velocity obstacle."""
-        return replace(
-            self,
-            center=tuple(self.position_at(t)),
-            velocity=tuple(self.velocity_at(t)),
-            trajectory=None,
-        )
+        return replace(self, center=tuple(self.position_at(t)),
+                       velocity=tuple(self.velocity_at(t)), trajectory=None)
 
     def grown(self, distance: float) -> Obstacle:
         """The planning envelope: contains every point within ``distance`` of this envelope."""
@@ -239,31 +237,28 @@ class Obstacle:
             raise ObstacleError(f"grow distance: must be finite and >= 0, got {distance}")
         if distance == 0.0:
             return self
-        axes = geometry.grown_semi_axes(
-            np.array(self.semi_axes), np.array(self.exponents), distance
-        )
+        axes = geometry.grown_semi_axes(np.array(self.semi_axes), np.array(self.exponents),
+                                        distance)
         return replace(self, semi_axes=tuple(float(a) for a in axes))
 
     # -- geometry -------------------------------------------------------------------------
-    def to_local(self, points: Any, t: float = 0.0) -> FloatArray:
+    def to_local(self, points: ArrayLike, t: float = 0.0) -> FloatArray:
         """World points (..., D) into the obstacle frame at time ``t``."""
         p = _points(points, self.dim)
         return (p - self.position_at(t)) @ self._rot
 
-    def gamma(self, points: Any, t: float = 0.0) -> FloatArray:
+    def gamma(self, points: ArrayLike, t: float = 0.0) -> FloatArray:
         """Gamma at world points (..., D) -> (...)."""
-        return geometry.gamma_local(
-            self.to_local(points, t), np.array(self.semi_axes), np.array(self.exponents)
-        )
+        return geometry.gamma_local(self.to_local(points, t), np.array(self.semi_axes),
+                                    np.array(self.exponents))
 
-    def normal(self, points: Any, t: float = 0.0) -> FloatArray:
+    def normal(self, points: ArrayLike, t: float = 0.0) -> FloatArray:
         """World-frame gradient of Gamma (outward, not normalised), (..., D)."""
-        g = geometry.gradient_local(
-            self.to_local(points, t), np.array(self.semi_axes), np.array(self.exponents)
-        )
+        g = geometry.gradient_local(self.to_local(points, t), np.array(self.semi_axes),
+                                    np.array(self.exponents))
         return g @ self._rot.T
 
-    def distance(self, points: Any, t: float = 0.0) -> FloatArray:
+    def distance(self, points: ArrayLike, t: float = 0.0) -> FloatArray:
         """Signed Euclidean distance from points (..., D) to the surface (negative inside).
 
         The true distance (see :func:`fluidnav.geometry.surface_distance`), not a function of
@@ -275,9 +270,8 @@ class Obstacle:
         >>> round(float(bar.distance((0.0, 25.0, 0.0))), 9)
         5.0
         """
-        return geometry.surface_distance(
-            self.to_local(points, t), np.array(self.semi_axes), np.array(self.exponents)
-        )
+        return geometry.surface_distance(self.to_local(points, t), np.array(self.semi_axes),
+                                         np.array(self.exponents))
 
 
 # -- named shapes ---------------------------------------------------------------------------
@@ -290,14 +284,22 @@ def _positive(name: str, value: float) -> float:
     return v
 
 
-def _orientation(orientation: Sequence[float] | None) -> tuple[float, float, float]:
-    if orientation is None:
-        return (0.0, 0.0, 0.0)
-    o = tuple(float(x) for x in orientation)
-    return (o + (0.0, 0.0, 0.0))[:3]  # type: ignore[return-value]
+_PLANE = {"sphere": "circle", "ellipsoid": "ellipse", "cylinder": "circle", "cone": "circle",
+          "cuboid": "rectangle"}
+_SPACE = {"circle": "sphere", "ellipse": "ellipsoid", "rectangle": "cuboid"}
 
 
-def sphere(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
+def _center(shape: str, center: ArrayLike, dim: int) -> Vec:
+    """A named shape's centre, ``dim`` long (else the other family's shape is named)."""
+    c = _vec(f"{shape}: center", center)
+    if len(c) != dim:
+        where, other = ("in the plane", _PLANE[shape]) if dim == 3 else ("in 3-D", _SPACE[shape])
+        raise ObstacleError(f"{shape}: center must have {dim} components (a {shape} is "
+                            f"{dim}-D; {where} use fn.{other}), got {list(c)}")
+    return c
+
+
+def sphere(center: ArrayLike, radius: float, **kw: Any) -> Obstacle:
     """Sphere of ``radius`` (m): ``s = (R, R, R)``, ``e = (1, 1, 1)``.
 
     Examples
@@ -307,12 +309,12 @@ def sphere(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
     """
     r = _positive("radius_m", radius)
     return Obstacle(
-        center=tuple(center), semi_axes=(r, r, r), exponents=(1.0, 1.0, 1.0),
+        center=_center("sphere", center, 3), semi_axes=(r, r, r), exponents=(1.0, 1.0, 1.0),
         shape="sphere", solid=(("radius_m", r),), **kw,
     )
 
 
-def ellipsoid(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) -> Obstacle:
+def ellipsoid(center: ArrayLike, semi_axes: Sequence[float], **kw: Any) -> Obstacle:
     """Ellipsoid with the given semi-axes (m), ``e = (1, 1, 1)``.
 
     Examples
@@ -321,8 +323,9 @@ def ellipsoid(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) ->
     1.0
     """
     return Obstacle(
-        center=tuple(center), semi_axes=tuple(semi_axes), exponents=(1.0, 1.0, 1.0),
-        shape="ellipsoid", solid=(("semi_axes_m", tuple(semi_axes)),), **kw,
+        center=_center("ellipsoid", center, 3), semi_axes=tuple(semi_axes),
+        exponents=(1.0, 1.0, 1.0), shape="ellipsoid", solid=(("semi_axes_m", tuple(semi_axes)),),
+        **kw,
     )
 
 
@@ -341,7 +344,7 @@ def _cylinder_scale(r: float) -> float:
 
 
 def cylinder(
-    center: Sequence[float], radius: float, height: float, *, exponent: float = 4.0, **kw: Any
+    center: ArrayLike, radius: float, height: float, *, exponent: float = 4.0, **kw: Any
 ) -> Obstacle:
     """Cylinder of ``radius`` and ``height`` (m) along the obstacle's z axis, centred.
 
@@ -360,13 +363,13 @@ def cylinder(
         raise ObstacleError(f"exponent: must be > 1 for a cylinder, got {exponent}")
     k = _cylinder_scale(exponent)
     return Obstacle(
-        center=tuple(center), semi_axes=(k * rad, k * rad, k * h / 2.0),
+        center=_center("cylinder", center, 3), semi_axes=(k * rad, k * rad, k * h / 2.0),
         exponents=(1.0, 1.0, float(exponent)), shape="cylinder",
         solid=(("radius_m", rad), ("height_m", h)), **kw,
     )
 
 
-def cone(center: Sequence[float], radius: float, height: float, **kw: Any) -> Obstacle:
+def cone(center: ArrayLike, radius: float, height: float, **kw: Any) -> Obstacle:
     """Cone with base ``radius`` and ``height`` (m); ``center`` is the centre of the base.
 
     The apex lies along the obstacle's -z axis (up in NED for an unrotated cone). The envelope
@@ -381,13 +384,13 @@ def cone(center: Sequence[float], radius: float, height: float, **kw: Any) -> Ob
     rad = _positive("radius_m", radius)
     h = _positive("height_m", height)
     return Obstacle(
-        center=tuple(center), semi_axes=(rad, rad, h), exponents=(1.0, 1.0, 0.5),
+        center=_center("cone", center, 3), semi_axes=(rad, rad, h), exponents=(1.0, 1.0, 0.5),
         shape="cone", solid=(("radius_m", rad), ("height_m", h)), **kw,
     )
 
 
 def cuboid(
-    center: Sequence[float], half_extents: Sequence[float], *, exponent: float = 4.0, **kw: Any
+    center: ArrayLike, half_extents: Sequence[float], *, exponent: float = 4.0, **kw: Any
 ) -> Obstacle:
     """Box with ``half_extents`` (m); ``e = exponent > 1``, axes scaled by ``3^(1/(2e))``.
 
@@ -404,13 +407,13 @@ def cuboid(
         raise ObstacleError(f"exponent: must be > 1 for a cuboid, got {exponent}")
     k = 3.0 ** (1.0 / (2.0 * exponent))
     return Obstacle(
-        center=tuple(center), semi_axes=tuple(k * x for x in he), exponents=(float(exponent),) * 3,
-        shape="cuboid", solid=(("half_extents_m", he),), **kw,
+        center=_center("cuboid", center, 3), semi_axes=tuple(k * x for x in he),
+        exponents=(float(exponent),) * 3, shape="cuboid", solid=(("half_extents_m", he),), **kw,
     )
 
 
 def superquadric(
-    center: Sequence[float], semi_axes: Sequence[float], exponents: Sequence[float], **kw: Any
+    center: ArrayLike, semi_axes: Sequence[float], exponents: Sequence[float], **kw: Any
 ) -> Obstacle:
     """Superquadric as given (2-D or 3-D).
 
@@ -419,15 +422,13 @@ def superquadric(
     >>> superquadric((0.0, 0.0, 0.0), (1.0, 2.0, 3.0), (0.7, 1.5, 3.0)).shape
     'superquadric'
     """
-    shape = "superquadric" if len(tuple(center)) == 3 else "superellipse"
-    return Obstacle(
-        center=tuple(center), semi_axes=tuple(semi_axes), exponents=tuple(exponents),
-        shape=shape, solid=(("semi_axes_m", tuple(semi_axes)), ("exponents", tuple(exponents))),
-        **kw,
-    )
+    shape = "superquadric" if np.size(center) == 3 else "superellipse"
+    axes, exps = tuple(semi_axes), tuple(exponents)
+    return Obstacle(center=_vec(f"{shape}: center", center), semi_axes=axes, exponents=exps,
+                    shape=shape, solid=(("semi_axes_m", axes), ("exponents", exps)), **kw)
 
 
-def circle(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
+def circle(center: ArrayLike, radius: float, **kw: Any) -> Obstacle:
     """Circle (2-D) of ``radius`` (m).
 
     Examples
@@ -437,12 +438,12 @@ def circle(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:
     """
     r = _positive("radius_m", radius)
     return Obstacle(
-        center=tuple(center), semi_axes=(r, r), exponents=(1.0, 1.0), shape="circle",
+        center=_center("circle", center, 2), semi_axes=(r, r), exponents=(1.0, 1.0), shape="circle",
         solid=(("radius_m", r),), **kw,
     )
 
 
-def ellipse(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) -> Obstacle:
+def ellipse(center: ArrayLike, semi_axes: Sequence[float], **kw: Any) -> Obstacle:
     """Ellipse (2-D) with the given semi-axes (m).
 
     Examples
@@ -451,13 +452,13 @@ def ellipse(center: Sequence[float], semi_axes: Sequence[float], **kw: Any) -> O
     2
     """
     return Obstacle(
-        center=tuple(center), semi_axes=tuple(semi_axes), exponents=(1.0, 1.0), shape="ellipse",
-        solid=(("semi_axes_m", tuple(semi_axes)),), **kw,
+        center=_center("ellipse", center, 2), semi_axes=tuple(semi_axes), exponents=(1.0, 1.0),
+        shape="ellipse", solid=(("semi_axes_m", tuple(semi_axes)),), **kw,
     )
 
 
 def rectangle(
-    center: Sequence[float], half_extents: Sequence[float], *, exponent: float = 4.0, **kw: Any
+    center: ArrayLike, half_extents: Sequence[float], *, exponent: float = 4.0, **kw: Any
 ) -> Obstacle:
     """Rectangle (2-D) with ``half_extents``; axes scaled by ``2^(1/(2e))``.
 
@@ -473,13 +474,13 @@ def rectangle(
         raise ObstacleError(f"exponent: must be > 1 for a rectangle, got {exponent}")
     k = 2.0 ** (1.0 / (2.0 * exponent))
     return Obstacle(
-        center=tuple(center), semi_axes=tuple(k * x for x in he), exponents=(float(exponent),) * 2,
-        shape="rectangle", solid=(("half_extents_m", he),), **kw,
+        center=_center("rectangle", center, 2), semi_axes=tuple(k * x for x in he),
+        exponents=(float(exponent),) * 2, shape="rectangle", solid=(("half_extents_m", he),), **kw,
     )
 
 
 def superellipse(
-    center: Sequence[float], semi_axes: Sequence[float], exponents: Sequence[float], **kw: Any
+    center: ArrayLike, semi_axes: Sequence[float], exponents: Sequence[float], **kw: Any
 ) -> Obstacle:
     """Superellipse (2-D) as given.
 
@@ -525,8 +526,16 @@ class ObstacleSet:
     def from_obstacles(
         cls, obstacles: Iterable[Obstacle], t: float = 0.0, *, dim: int | None = None
     ) -> ObstacleSet:
-        """Stack the obstacles that exist at ``t``, moved to where they are at ``t``."""
-        obs = [o for o in obstacles if o.exists_at(t)]
+        """Stack the obstacles (an iterable of :class:`Obstacle`) that exist at ``t``, moved to
+        where they are at ``t``."""
+        if isinstance(obstacles, Obstacle):
+            raise ObstacleError("obstacles: must be a list of obstacles, got one (write [it])")
+        items = list(obstacles)
+        for k, o in enumerate(items):
+            if not isinstance(o, Obstacle):
+                raise ObstacleError(f"obstacles[{k}]: must be an Obstacle (fn.sphere(...), "
+                                    f"fn.circle(...), ...), got {type(o).__name__} {o!r:.40}")
+        obs = [o for o in items if o.exists_at(t)]
         if dim is None:
             dim = obs[0].dim if obs else 3
         data = np.zeros((len(obs), NCOL))
@@ -583,7 +592,7 @@ class ObstacleSet:
         data[:, C_CENTER : C_CENTER + d] += data[:, C_VEL : C_VEL + d] * dt
         return ObstacleSet(data, d, self.ids)
 
-    def gamma(self, points: Any) -> FloatArray:
+    def gamma(self, points: ArrayLike) -> FloatArray:
         """Gamma of every obstacle at every point: (..., D) -> (..., K)."""
         p = _points(points, self.dim)
         local = np.einsum("...kj,kji->...ki", p[..., None, :] - self.centers, self.rotations)

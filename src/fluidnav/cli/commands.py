@@ -14,7 +14,8 @@ from ..errors import FluidnavError, OutputError, ScenarioError
 from . import shell
 from .shell import EXIT_BAD_INPUT, ScenarioArg, _err, _guard, app
 
-__all__ = ["run", "demo", "validate", "schema", "scenarios", "planners", "compare"]
+__all__ = ["run", "demo", "validate", "schema", "scenarios", "planners", "compare",
+           "compile_kernels"]
 
 
 def _fmt(value: Any, spec: str, unit: str) -> str:
@@ -290,3 +291,26 @@ def demo(
     typer.echo(f"wrote {out_dir}/: {names}")
 
 
+
+
+@app.command(name="compile")
+@_guard
+def compile_kernels() -> None:
+    """Compile the numba kernels now, as the first run would, so that later runs start at once.
+
+    They are cached beside the package (or in numba's user cache folder, or NUMBA_CACHE_DIR).
+    `make` runs this after installing.
+    """
+    import os
+    import time
+
+    from .. import warmup
+
+    t0 = time.perf_counter()
+    with shell.progress("compiling the kernels", total=len(warmup.WORKLOADS),
+                        unit="workloads", notice=False) as prog:
+        warmup.compile_kernels(progress=prog)
+    n = prog.compiled.count if prog.compiled is not None else 0
+    where = os.environ.get("NUMBA_CACHE_DIR") or "beside the package (or numba's user cache)"
+    typer.echo(f"compiled {n} kernel{'' if n == 1 else 's'} in {time.perf_counter() - t0:.0f} s"
+               f" ({'all were cached already; ' if n == 0 else ''}cache: {where})")

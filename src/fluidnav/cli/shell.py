@@ -221,6 +221,7 @@ class Progress:
         self._task: Any = None
         self._done = 0.0
         self._noted = False
+        self.compiled: _CompileWatch | None = None  # what numba compiled meanwhile
         if bar is not None:
             self._task = bar.add_task(label, total=self.total or None, unit=unit)
 
@@ -263,7 +264,8 @@ def _is_terminal() -> bool:
 
 
 @contextmanager
-def progress(label: str, *, total: float = 1.0, unit: str = "") -> Iterator[Progress]:
+def progress(label: str, *, total: float = 1.0, unit: str = "",
+             notice: bool = True) -> Iterator[Progress]:
     """A :class:`Progress` on stderr for the duration of the block.
 
     Parameters
@@ -273,13 +275,16 @@ def progress(label: str, *, total: float = 1.0, unit: str = "") -> Iterator[Prog
     total : float
         The amount to do, in ``unit`` (0: unknown, a bar without an end).
     unit : str
-        ``s simulated``, ``episodes``, ``frames``; empty for a percentage.
+        ``s``, ``episodes``, ``frames``; empty for a percentage.
+    notice : bool
+        Say when numba compiles (off for ``fluidnav compile``, which does nothing else).
     """
     if not _is_terminal():
         p = Progress(label, total, unit, None)
-        with _CompileWatch(p._compiling) as watch:
+        with _CompileWatch(p._compiling if notice else lambda now: None) as watch:
+            p.compiled = watch
             yield p
-        if watch.count:
+        if watch.count and notice:
             n = watch.count
             sys.stderr.write(f"fluidnav: compiled {n} kernel{'' if n == 1 else 's'} in "
                              f"{watch.seconds:.0f} s\n")
@@ -311,7 +316,8 @@ def progress(label: str, *, total: float = 1.0, unit: str = "") -> Iterator[Prog
         console=Console(stderr=True), transient=True,
     ) as bar:
         p = Progress(label, total, unit, bar)
-        with _CompileWatch(p._compiling):
+        with _CompileWatch(p._compiling if notice else lambda now: None) as watch:
+            p.compiled = watch
             yield p
 
 

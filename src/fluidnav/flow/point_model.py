@@ -9,10 +9,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from ..errors import FlowError
 from ..geometry.superquadric import FloatArray, gamma_grad_local
@@ -220,8 +220,8 @@ def _integrate_cv(
 
 
 def integrate_point_model(
-    start: Any,
-    goal: Any,
+    start: ArrayLike,
+    goal: ArrayLike,
     obstacles: Sequence[Obstacle] | ObstacleSet,
     params: FlowParams,
     *,

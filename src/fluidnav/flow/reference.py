@@ -11,6 +11,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..geometry.superquadric import FloatArray
 from ..obstacles import ObstacleSet
@@ -29,7 +30,7 @@ __all__ = [
 # -- the same field, plainly (the slow path and the building blocks) --------------------------
 
 
-def initial_flow(points: Any, goal: Any, speed: float) -> FloatArray:
+def initial_flow(points: ArrayLike, goal: ArrayLike, speed: float) -> FloatArray:
     """``u = -U (P - G)/||P - G||`` (zero at the goal); (..., D) -> (..., D)."""
     p = np.asarray(points, dtype=np.float64)
     r = p - np.asarray(goal, dtype=np.float64)
@@ -123,7 +124,8 @@ def modulation_matrix(
     return m
 
 
-def ubar_numpy(point: Any, goal: Any, obstacles: ObstacleSet, params: FlowParams) -> FloatArray:
+def ubar_numpy(point: ArrayLike, goal: ArrayLike, obstacles: ObstacleSet,
+               params: FlowParams) -> FloatArray:
     """The flow at one point, one obstacle at a time in plain numpy (the slow path)."""
     p = np.asarray(point, dtype=np.float64)
     g = np.asarray(goal, dtype=np.float64)

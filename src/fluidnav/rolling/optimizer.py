@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import PlannerError
 from ..flow import FlowParams
@@ -98,10 +98,10 @@ def _as_set(obstacles: ObstacleSet | Sequence[Obstacle], dim: int, t0: float) ->
 def evaluate_candidates(
     candidates: Any,
     *,
-    position: Any,
+    position: ArrayLike,
     heading: float,
     pitch: float,
-    goal: Any,
+    goal: ArrayLike,
     obstacles: ObstacleSet,
     base: FlowParams,
     horizon_steps: int,
@@ -409,10 +409,10 @@ class RollingOptimizer:
 
     def optimize(
         self,
-        position: Any,
+        position: ArrayLike,
         heading: float,
         pitch: float,
-        goal: Any,
+        goal: ArrayLike,
         obstacles: ObstacleSet | Sequence[Obstacle],
         t0: float = 0.0,
     ) -> RollingResult:

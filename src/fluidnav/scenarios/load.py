@@ -248,14 +248,20 @@ def _planner(m: S.ScenarioModel) -> PlannerConfig:
     return replace(config, options=_planner_options(p.name, dict(p.options)))
 
 
+def _check_family(k: int, shape: Any, dims: Any) -> None:
+    """A 3-D shape in a 2-D scenario (or the reverse): one line naming the shapes to use."""
+    where = f"obstacles[{k}].shape"
+    if shape in SHAPES_3D and dims == 2:
+        raise _fail(where, f"{shape!r} is a 3-D shape, in a 2-D scenario (use one of "
+                    f"{', '.join(SHAPES_2D)}, with [x, y] positions)")
+    if shape in SHAPES_2D and dims == 3:
+        raise _fail(where, f"{shape!r} is a 2-D shape, in a 3-D scenario (use one of "
+                    f"{', '.join(SHAPES_3D)})")
+
+
 def _build_obstacle(k: int, o: Any, dims: int) -> Obstacle:
     where = f"obstacles[{k}]"
-    if o.shape in SHAPES_3D and dims == 2:
-        raise _fail(f"{where}.shape", f"{o.shape!r} is a 3-D shape, in a 2-D scenario (use one "
-                    f"of {', '.join(SHAPES_2D)})")
-    if o.shape in SHAPES_2D and dims == 3:
-        raise _fail(f"{where}.shape", f"{o.shape!r} is a 2-D shape, in a 3-D scenario (use one "
-                    f"of {', '.join(SHAPES_3D)})")
+    _check_family(k, o.shape, dims)
     traj = o.trajectory
     if traj is not None:
         for j in range(1, len(traj)):
@@ -446,6 +452,12 @@ def scenario_from_data(data: Any, *, source: str = "<data>") -> LoadedScenario:
     try:
         model = S.ScenarioModel.model_validate(data)
     except ValidationError as exc:
+        obstacles = data.get("obstacles")
+        if isinstance(obstacles, list):  # a shape of the other family: its keys' lengths fail
+            for k, o in enumerate(obstacles):
+                if isinstance(o, dict):
+                    _check_family(k, o.get("shape"), data.get("dims", K.default_of(Scenario,
+                                                                                   "dims")))
         raise ScenarioError(format_validation_error(exc)) from None
     except RecursionError:
         raise ScenarioError("nested too deeply") from None

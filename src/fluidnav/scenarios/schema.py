@@ -237,11 +237,20 @@ class _Obstacle2D(_ObstacleBase):
         "the centre).",
     )
     orientation_deg: Angle = Field(
-        0.0, description="Yaw from the obstacle frame to the world frame, deg."
+        0.0, description="Yaw from the obstacle frame to the world frame, deg (one number in "
+        "2-D, not [yaw, pitch, roll])."
     )
     velocity_mps: Vel2 | None = Field(
         None, description="Constant velocity [vx, vy], m/s (none: at rest)."
     )
+
+    @field_validator("orientation_deg", mode="before")
+    @classmethod
+    def _one_angle(cls, v: Any) -> Any:
+        if isinstance(v, list | tuple):
+            raise ValueError(f"must be one number in a 2-D scenario (the yaw, deg), got "
+                             f"{list(v)}")
+        return v
     trajectory: Annotated[list[Row3], Field(min_length=2, max_length=100_000)] | None = Field(
         None,
         description="Piecewise-linear path of the centre, rows [t_s, x_m, y_m] with increasing "

@@ -88,8 +88,22 @@ class Scenario:
         _finite_pos("dt_s", self.dt_s)
         _finite_pos("t_max_s", self.t_max_s)
         _finite_pos("goal.tolerance_m", self.goal_tolerance_m)
+        if self.dims == 3:
+            for where, point in (("start.position_m", self.start),
+                                 ("goal.position_m", self.goal),
+                                 *((f"waypoints_m[{i}]", w) for i, w in enumerate(self.waypoints))):
+                z = float(point[2])
+                if not z >= 0.0:
+                    raise ScenarioError(f"{where}: z is the depth (positive down, 0 at the sea "
+                                        f"surface) and must be >= 0, got {z:g} (above the "
+                                        "surface)")
         for k, o in enumerate(self.obstacles):
-            _require(o.dim == self.dims, f"obstacles[{k}]", f"{self.dims}-D", f"{o.dim}-D")
+            if o.dim != self.dims:
+                use = "circle, ellipse, rectangle or superellipse" if self.dims == 2 else (
+                    "sphere, ellipsoid, cylinder, cone, cuboid or superquadric")
+                name = f" ({o.shape} {o.id!r})" if o.id else f" ({o.shape})"
+                raise ScenarioError(f"obstacles[{k}]{name}: is {o.dim}-D in a {self.dims}-D "
+                                    f"scenario (use {use})")
 
     @property
     def flow_params(self) -> FlowParams:

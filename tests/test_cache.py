@@ -1,0 +1,64 @@
+"""Where the compiled kernels are cached when fluidnav's folder cannot be written."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from fluidnav._cache import ensure_cache_dir, fallback_dir
+
+
+def test_numba_own_folders_are_used_when_writable() -> None:
+    env = {"HOME": "/home/x"}
+    assert ensure_cache_dir(env, writable=lambda p: True) is None
+    assert "NUMBA_CACHE_DIR" not in env
+    # the install is read-only but the user's cache folder is not: numba falls back there
+    env = {"HOME": "/home/x"}
+    seen: list[str] = []
+    assert ensure_cache_dir(env, writable=lambda p: seen.append(p) or "/home/x" in p) is None
+    assert seen[0].endswith("__pycache__") and seen[1] == "/home/x/.cache/numba"
+
+
+def test_nowhere_writable_caches_in_the_temporary_folder(tmp_path: Path) -> None:
+    env = {"HOME": "/nonexistent", "TMPDIR": str(tmp_path)}
+    folder = ensure_cache_dir(env, writable=lambda p: False)
+    assert folder == fallback_dir(env) == env["NUMBA_CACHE_DIR"]
+    assert Path(folder).is_dir() and Path(folder).parent == tmp_path
+
+
+def test_the_users_numba_cache_dir_wins() -> None:
+    env = {"NUMBA_CACHE_DIR": "/mine"}
+    assert ensure_cache_dir(env, writable=lambda p: False) is None
+    assert env == {"NUMBA_CACHE_DIR": "/mine"}
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0
+                    or shutil.which("runuser") is None,
+                    reason="needs root and runuser to run as a user who cannot write here")
+def test_a_user_who_cannot_write_the_install_gets_a_cache() -> None:
+    import tempfile
+
+    with tempfile.TemporaryDirectory(dir="/tmp") as tmp:  # pytest's tmp_path is root's only
+        _run_as_nobody(Path(tmp))
+
+
+def _run_as_nobody(tmp_path: Path) -> None:
+    src = Path(__file__).resolve().parents[1] / "src"
+    code = "import os, fluidnav; print(os.environ.get('NUMBA_CACHE_DIR', ''))"
+    env = {"PATH": os.environ.get("PATH", ""), "HOME": "/nonexistent", "TMPDIR": str(tmp_path),
+           "PYTHONPATH": str(src), "PYTHONDONTWRITEBYTECODE": "1"}
+    tmp_path.chmod(0o777)
+    for python in (sys.executable, "/usr/bin/python3"):  # one that user may run, >= 3.11
+        proc = subprocess.run(["runuser", "-u", "nobody", "--", python, "-c", code], env=env,
+                              capture_output=True, text=True, check=False)
+        if proc.returncode == 0 or "Permission denied" not in proc.stderr + proc.stdout:
+            break
+    else:
+        pytest.skip("no Python that the user nobody may run")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == str(tmp_path / "fluidnav-numba-cache-65534")
