@@ -1,15 +1,17 @@
-# fluidnav: `make demo` runs the default scenario, `make test` runs every check.
+# fluidnav: `make demo` runs the default scenario, `make test` runs every check,
+# `make bench` the speed figures, `make wheel` a wheel with the kernels compiled ahead.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench wheel lint clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev,viz,pandas]'
+	$(BIN)/fluidnav compile
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -23,5 +25,8 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 
+wheel: $(STAMP)
+	$(BIN)/python scripts/build_wheel.py
+
 clean:
-	rm -rf $(VENV) out build *.egg-info src/*.egg-info
+	rm -rf $(VENV) out build dist *.egg-info src/*.egg-info

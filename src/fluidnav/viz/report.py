@@ -144,13 +144,18 @@ def interactive_figure(result: EpisodeResult, *, max_points: int = 2000) -> Any:
             "yaxis": {"title": {"text": "north x (m)"}},
             "zaxis": {"title": {"text": "depth z (m)"}, "autorange": "reversed"},
             "aspectmode": "data",
+            # farther out than plotly's default eye (1.25, 1.25, 1.25), so that the axis
+            # titles and tick labels of a long or deep scene stay inside the view, and
+            # looking a little below the scene's centre, which lifts it into the free space
+            "camera": {"eye": {"x": 1.55, "y": 1.55, "z": 1.05},
+                       "center": {"x": 0.0, "y": 0.0, "z": -0.18}},
         })
     else:
         fig.update_layout(xaxis={"title": {"text": "east y (m)"}},
                           yaxis={"title": {"text": "north x (m)"}, "scaleanchor": "x",
                                  "scaleratio": 1})
-    fig.update_layout(title={"text": title}, height=720, margin={"l": 0, "r": 0, "t": 40,
-                                                                  "b": 0},
+    fig.update_layout(title={"text": title}, height=720, margin={"l": 10, "r": 10, "t": 40,
+                                                                  "b": 10},
                       legend={"itemsizing": "constant"}, template="plotly_white")
     return fig
 
@@ -282,10 +287,13 @@ def write_report(run_dir: str | Path, *, result: EpisodeResult | None = None) ->
     if field.exists():
         parts += ["<h2>Flow field</h2>",
                   f'<img alt="flow field" src="{_data_uri(field.read_bytes(), "image/png")}">']
-    kind = "3-D view" if result.dims == 3 else "plan view"
+    if result.dims == 3:
+        kind, how = "3-D view", "Drag to turn, scroll to zoom, double-click to reset"
+    else:
+        kind, how = "plan view", "Drag to zoom into a box, double-click to zoom out again"
     parts += [f"<h2>Interactive {kind}</h2>",
-              '<p class="muted">Drag to turn, scroll to zoom; obstacles at the closest '
-              "approach, moving ones with their tracks dotted.</p>", view,
+              f'<p class="muted">{how}; hover over an obstacle for its name. Obstacles at '
+              "the closest approach, moving ones with their tracks dotted.</p>", view,
               "</body></html>"]
     out = root / "report.html"
     try:
