@@ -207,7 +207,9 @@ def test_3d_view_draws_one_surface_per_obstacle(fig3: Figure, run3: EpisodeResul
 def test_depth_profile_is_inverted_with_equal_scales(fig3: Figure) -> None:
     (axd,) = [a for a in fig3.axes if a.get_title().startswith("depth profile")]
     assert axd.yaxis_inverted()
-    assert axd.get_aspect() == 1.0
+    # depth limits 2 to 60 m beside a 100 m track: the depth is compressed to show them
+    # (test_viz_marks.py has one with equal scales)
+    assert axd.get_aspect() == "auto" and "depth compressed" in axd.get_title()
     assert axd.get_xlabel() == "distance along track (m)"
     limits = [ln for ln in axd.get_lines() if ln.get_gid() == style.GID_LIMIT]
     assert sorted(ln.get_ydata()[0] for ln in limits) == [2.0, 60.0]

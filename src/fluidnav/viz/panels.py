@@ -15,6 +15,14 @@ import numpy as np
 
 from ..geometry import FloatArray
 from ..obstacles import Obstacle
+from .marks import (
+    Pass,
+    depth_span,
+    draw_clearance_marks,
+    draw_time_marks,
+    label_passes,
+    obstacle_passes,
+)
 from .shapes import (
     _grow_distance,
     _heading_deg,
@@ -247,7 +255,9 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
     -------
     dict
         ``obstacles`` (list of Polygon), ``path`` (LineCollection), ``tracks`` (list of Line2D),
-        ``markers`` (list of artists).
+        ``markers`` (list of artists), ``time_marks`` (the dots and labels of
+        :func:`~fluidnav.viz.marks.draw_time_marks`: the same times on the path and on every
+        moving obstacle's track).
     """
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
@@ -279,6 +289,7 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
     path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4,
                           capstyle="round", joinstyle="round")
     ax.add_collection(path)
+    time_marks = draw_time_marks(ax, result)
     start, goal = np.asarray(sc.start), np.asarray(sc.goal)
     markers = [
         ax.plot(start[1], start[0], "o", color="k", ms=5, zorder=6)[0],
@@ -308,7 +319,8 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
             handles.append(Line2D([], [], color=MOVING_COLOR, ls=":", lw=1.2,
                                   label="moving obstacle track"))
         ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
-    return {"obstacles": patches, "path": path, "tracks": tracks, "markers": markers}
+    return {"obstacles": patches, "path": path, "tracks": tracks, "markers": markers,
+            "time_marks": time_marks}
 
 
 # -- the depth profile ----------------------------------------------------------------------
@@ -317,10 +329,11 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
 def _depth_section(
     ax: Any, result: EpisodeResult, s: FloatArray, z: FloatArray, max_columns: int, rows: int,
     total: float,
-) -> tuple[Any, Any]:
+) -> tuple[Any, Any, list[Pass]]:
     """The obstacles and the planning envelopes cut by the section along the track.
 
-    Filled grey with a solid outline, and dashed; returns the two contour sets (or None each).
+    Filled grey with a solid outline, and dashed; returns the two contour sets (or None each)
+    and the obstacles cut, with the side the vehicle passed them on.
     """
     sc = result.scenario
     zc = 0.5 * (float(z.min()) + float(z.max()))
@@ -346,7 +359,8 @@ def _depth_section(
         if gam_p is not None and np.any(gam_p < 1.0):
             planning = ax.contour(s[idx], depth, gam_p, levels=[1.0], colors=[OBSTACLE_COLOR],
                                   linewidths=0.8, linestyles="--", zorder=1)
-    return section, planning
+    passes = obstacle_passes(result, s, idx, depth) if section is not None else []
+    return section, planning, passes
 
 
 def _depth_marks(ax: Any, result: EpisodeResult, s: FloatArray) -> list[Any]:
@@ -375,21 +389,22 @@ def _depth_marks(ax: Any, result: EpisodeResult, s: FloatArray) -> list[Any]:
     return limits
 
 
-def _depth_view(ax: Any, result: EpisodeResult, z: FloatArray, total: float) -> None:
-    """The view: the path's depths (and the depth limits near them), depth down, equal scales."""
-    sc = result.scenario
+def _depth_view(ax: Any, result: EpisodeResult, z: FloatArray, total: float) -> bool:
+    """The view: the path's depths and both depth limits, depth down; equal scales unless that
+    would leave the path a thin line (then the depth is compressed: returns True)."""
     ax.ignore_existing_data_limits = True  # the section grid is larger than the view
-    zlo, zhi = float(z.min()) - 3.0, float(z.max()) + 3.0
-    reach = max(15.0, 0.5 * float(np.ptp(z)))
-    for zl in sc.depth_limits_m or ():
-        if zlo - reach <= zl <= zhi + reach:  # near limits in view; the legend names both
-            zlo, zhi = min(zlo, zl - 1.0), max(zhi, zl + 1.0)
+    zlo, zhi = depth_span(result, z)
     ax.update_datalim([(0.0, zlo), (total, zhi)])
     ax.use_sticky_edges = False  # contour sets would pin the limits to the section grid
     ax.margins(x=0.02, y=0.0)
     ax.autoscale_view()
     ax.invert_yaxis()
-    ax.set_aspect("equal", adjustable="datalim")
+    box = ax.get_position()
+    fw, fh = ax.figure.get_size_inches()
+    ratio = (box.width * fw) / max(box.height * fh, 1e-9)  # the panel's width / height
+    compressed = (zhi - zlo) * ratio > 1.6 * 1.04 * total
+    ax.set_aspect("auto" if compressed else "equal", adjustable="datalim")
+    return compressed
 
 
 def _depth_legend(ax: Any, result: EpisodeResult, section: Any, planning: Any) -> None:
@@ -435,27 +450,32 @@ def plot_depth(ax: Any, result: EpisodeResult, *, max_columns: int = 400,
     dict
         ``path`` (LineCollection), ``section`` (the obstacles cut, a filled QuadContourSet, or
         None), ``planning`` (the planning envelopes cut, dashed, or None), ``limits`` (list of
-        Line2D).
+        Line2D), ``passes`` (:class:`~fluidnav.viz.marks.Pass`: each obstacle cut, and
+        whether the vehicle passed over or under it) and ``labels`` (their names).
     """
     from matplotlib.collections import LineCollection
 
     s = along_track(result)
     z = result.position[:, 2]
     total = max(float(s[-1]), 1.0)
-    section, planning = _depth_section(ax, result, s, z, max_columns, rows, total)
+    section, planning, passes = _depth_section(ax, result, s, z, max_columns, rows, total)
     pts = np.stack([s, z], axis=-1)
     segs, colors = _mode_segments(pts, np.asarray(result.mode))
     path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4,
                           capstyle="round", joinstyle="round")
     ax.add_collection(path)
     limits = _depth_marks(ax, result, s)
-    _depth_view(ax, result, z, total)
+    compressed = _depth_view(ax, result, z, total)
+    labels = label_passes(ax, passes)
     _depth_legend(ax, result, section, planning)
     ax.set_xlabel("distance along track (m)")
     ax.set_ylabel("depth z (m)")
-    ax.set_title("depth profile (vertical section along the track)", fontsize=9)
+    ax.set_title("depth profile (vertical section along the track" +
+                 ("; depth compressed to show the depth limits)" if compressed else ")"),
+                 fontsize=9)
     ax.grid(True, lw=0.3, alpha=0.5)
-    return {"path": path, "section": section, "planning": planning, "limits": limits}
+    return {"path": path, "section": section, "planning": planning, "limits": limits,
+            "passes": passes, "labels": labels}
 
 
 # -- the time series ------------------------------------------------------------------------
@@ -478,7 +498,9 @@ def plot_timeseries(axes: Sequence[Any], result: EpisodeResult) -> dict[str, lis
     -------
     dict
         ``lines`` (the data lines), ``limits`` (dashed limit lines), ``shading`` (one
-        axvspan per evade interval per panel), ``zero`` (the clearance zero line).
+        axvspan per evade interval per panel), ``zero`` (the clearance zero line),
+        ``clearance`` (:func:`~fluidnav.viz.marks.draw_clearance_marks`: the safety margin
+        and the nearest obstacle's name).
     """
     veh = result.scenario.vehicle
     t = result.t
@@ -514,9 +536,10 @@ def plot_timeseries(axes: Sequence[Any], result: EpisodeResult) -> dict[str, lis
             z = ax.axhline(0.0, lw=1.0, color="#d62728")
             z.set_gid(GID_ZERO)
             out["zero"].append(z)
+            out["clearance"] = draw_clearance_marks(ax, result)  # type: ignore[assignment]
             if np.any(np.isfinite(clear)):
-                top = float(np.nanmax(clear))
-                ax.set_ylim(min(0.0, float(np.nanmin(clear))) - 0.05 * max(top, 1.0),
+                top = max(float(np.nanmax(clear)), result.scenario.planner.safety_margin_m)
+                ax.set_ylim(min(0.0, float(np.nanmin(clear))) - 0.1 * max(top, 1.0),
                             1.05 * max(top, 1.0))
         for a, b in intervals:
             sh = ax.axvspan(a, b, color=EVADE_SHADE, alpha=EVADE_ALPHA, lw=0)
