@@ -1,15 +1,17 @@
-# fluidnav: `make demo` runs the default scenario, `make test` runs every check.
+# fluidnav: `make demo` runs the default scenario, `make test` runs every check,
+# `make bench` the speed figures, `make wheel` a wheel with the kernels compiled ahead.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench wheel lint clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev,viz,pandas,ros2,gym]'
+	$(BIN)/fluidnav compile
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -18,10 +20,13 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q -p no:cacheprovider
+	$(BIN)/python -m pytest -v -p no:cacheprovider --durations=10
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 
+wheel: $(STAMP)
+	$(BIN)/python scripts/build_wheel.py
+
 clean:
-	rm -rf $(VENV) out build *.egg-info src/*.egg-info
+	rm -rf $(VENV) out build dist *.egg-info src/*.egg-info

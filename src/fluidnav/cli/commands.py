@@ -14,7 +14,8 @@ from ..errors import FluidnavError, OutputError, ScenarioError
 from . import shell
 from .shell import EXIT_BAD_INPUT, ScenarioArg, _err, _guard, app
 
-__all__ = ["run", "demo", "validate", "schema", "scenarios", "planners", "compare"]
+__all__ = ["run", "demo", "validate", "schema", "scenarios", "planners", "compare",
+           "compile_kernels"]
 
 
 def _fmt(value: Any, spec: str, unit: str) -> str:
@@ -51,22 +52,26 @@ def _run(
     used_seed = loaded.scenario.seed if seed is None else seed
     scenario = dataclasses.replace(loaded.scenario, seed=used_seed)
     run_episode = shell._runner()
-    with shell._progress(loaded.name) as progress:
-        result = run_episode(scenario, seed=used_seed, progress=progress)
-    from ..metrics import episode_metrics
+    with shell.progress(f"simulating {loaded.name}", total=scenario.t_max_s,
+                        unit="s") as prog:
+        result = run_episode(scenario, seed=used_seed, progress=prog)
+        from ..metrics import episode_metrics
 
-    metrics = episode_metrics(result)
-    files = write_run(
-        result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
-        replace_own=replace_own, metrics=metrics,
-    )
-    pictures: list[Path] = []
-    if plot:
-        pictures += shell._picture("trajectory.png", lambda: shell._viz(
-            "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
-    if animate:
-        pictures += shell._picture("the animation", lambda: shell._viz("animate").animate_run(
-            result, out_dir))
+        prog.phase("writing the run directory")
+        metrics = episode_metrics(result)
+        files = write_run(
+            result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
+            replace_own=replace_own, metrics=metrics,
+        )
+        pictures: list[Path] = []
+        if plot:
+            prog.phase("drawing trajectory.png")
+            pictures += shell._picture("trajectory.png", lambda: shell._viz(
+                "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
+        if animate:
+            prog.phase("drawing the animation", total=1.0)
+            pictures += shell._picture("the animation", lambda: shell._viz(
+                "animate").animate_run(result, out_dir, progress=prog))
     record_outputs(out_dir, pictures)
     typer.echo(_summary(loaded.name, metrics, out_dir))
     return loaded, out_dir, files + pictures
@@ -203,6 +208,30 @@ def planners() -> None:
         typer.echo(f"{name:<{width}}  {doc[0] if doc else ''}{where}")
 
 
+def _compare_rows(scenes: list[tuple[str, Any]], methods: list[str],
+                  workers: int) -> list[dict[str, Any]]:
+    """:func:`fluidnav.bench.suite.compare`, one episode at a time, with a progress bar."""
+    from ..bench.suite import compare as run_compare
+    from ..bench.suite import run_one
+
+    run_compare([], methods)  # checks the method names
+    jobs = [(name, sc, m) for name, sc in scenes for m in methods]
+    rows: list[dict[str, Any]] = []
+    with shell.progress("running the episodes", total=len(jobs), unit="episodes") as prog:
+        if workers <= 1 or len(jobs) <= 1:
+            for job in jobs:
+                rows.append(run_one(job))
+                prog.advance()
+            return rows
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for row in pool.map(run_one, jobs):
+                rows.append(row)
+                prog.advance()
+    return rows
+
+
 @app.command()
 @_guard
 def compare(
@@ -247,7 +276,6 @@ def compare(
     method, every metric of metrics.json, yaw_rate_limit_dps and pitch_rate_limit_dps (null in
     2-D).
     """
-    from ..bench.suite import compare as run_compare
     from ..bench.suite import markdown_table, summary_table
     from ..scenarios.generate import moving_encounters
     from ..scenarios.load import builtin_names, load_scenario
@@ -261,11 +289,11 @@ def compare(
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        rows = run_compare(scenes, wanted, workers=workers)
+        rows = _compare_rows(scenes, wanted, workers)
         table = summary_table(rows)
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
-        rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
+        rows = _compare_rows([(ld.name, ld.scenario) for ld in loaded], wanted, workers)
         table = markdown_table(rows)
     if as_json:
         _echo_json(rows)
@@ -294,10 +322,34 @@ def demo(
     )
     sc = loaded.scenario
     plane = f"z={sc.start[2]:g}" if sc.dims == 3 else "z=0"
-    field = shell._picture("field.png", lambda: shell._viz("field").save_field_png(
-        sc, plane, time_s=0.0, path=out_dir / "field.png"))
+    with shell.progress("drawing field.png", total=0):
+        field = shell._picture("field.png", lambda: shell._viz("field").save_field_png(
+            sc, plane, time_s=0.0, path=out_dir / "field.png"))
     record_outputs(out_dir, field)
     names = ", ".join(p.name for p in files + field)
     typer.echo(f"wrote {out_dir}/: {names}")
 
 
+
+
+@app.command(name="compile")
+@_guard
+def compile_kernels() -> None:
+    """Compile the numba kernels now, as the first run would, so that later runs start at once.
+
+    They are cached beside the package (or in numba's user cache folder, or NUMBA_CACHE_DIR).
+    `make` runs this after installing.
+    """
+    import os
+    import time
+
+    from .. import warmup
+
+    t0 = time.perf_counter()
+    with shell.progress("compiling the kernels", total=len(warmup.WORKLOADS),
+                        unit="workloads", notice=False) as prog:
+        warmup.compile_kernels(progress=prog)
+    n = prog.compiled.count if prog.compiled is not None else 0
+    where = os.environ.get("NUMBA_CACHE_DIR") or "beside the package (or numba's user cache)"
+    typer.echo(f"compiled {n} kernel{'' if n == 1 else 's'} in {time.perf_counter() - t0:.0f} s"
+               f" ({'all were cached already; ' if n == 0 else ''}cache: {where})")
