@@ -16,9 +16,10 @@ It comes from, in order:
 2. the table :data:`KEYS` below (the dataclasses of the core);
 3. a generic entry: the field's name, no conversion, any finite value of its type.
 
-A field whose ``FileKey`` says ``flatten`` (the planner's ``flow``: :class:`FlowParams`) puts
-the keys of its own dataclass directly into the section (``planner.rho0``), as schema version 1
-has them.
+A field whose default is itself a dataclass (the tracker's ``autopilot`` gains) is a nested
+section generated the same way. A field whose ``FileKey`` says ``flatten`` (the planner's
+``flow``: :class:`FlowParams`) puts the keys of its own dataclass directly into the section
+(``planner.rho0``), as schema version 1 has them.
 
 Examples
 --------
@@ -277,6 +278,16 @@ KEYS: dict[type, dict[str, FileKey]] = {
                        constraints=_NONNEG),
         "max_rate_change": FileKey("max_rate_change_dps", "Largest change of a rate command per "
                                    "step, deg/s.", degrees=True, constraints={"gt": 0, "le": 360}),
+        "guidance": FileKey("guidance", "Line of sight: 'los' (plain), 'ilos' (integral) or "
+                            "'alos' (adaptive); the last two hold the path in a current."),
+        "ilos_kappa": FileKey("ilos_kappa", "Integral gain kappa of ILOS (dimensionless, > 0).",
+                              constraints={"gt": 0, "le": 1e3}),
+        "alos_gamma_h": FileKey("alos_gamma_h", "Adaptation gain of ALOS's crab-angle estimate "
+                                "in heading, rad/(m s).", constraints={"gt": 0, "le": 10}),
+        "alos_gamma_v": FileKey("alos_gamma_v", "Adaptation gain of ALOS's angle-of-attack "
+                                "estimate in pitch, rad/(m s).", constraints={"gt": 0, "le": 10}),
+        "autopilot": FileKey("autopilot", "Gains of the fin and propeller autopilots of a "
+                             "hydrodynamic vehicle (remus100)."),
     },
 }
 """File keys of the fields of the core's dataclasses (others carry theirs in ``metadata``)."""
@@ -400,6 +411,12 @@ def section_fields(cls: type, hook: SectionHook | None = None) -> dict[str, Any]
             continue
         if fk.flatten:
             fields.update(section_fields(type(default)))
+            continue
+        if dataclasses.is_dataclass(default):  # a nested section (tracker.autopilot)
+            sub = section_model(type(default), f"{type(default).__name__}Model",
+                                fk.description)
+            fields[fk.key] = (sub, Field(default_factory=_factory(sub),
+                                         description=fk.description))
             continue
         ftype = _file_type(hints[fname], fk)
         dflt = file_default(default, fk)

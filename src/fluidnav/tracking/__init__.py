@@ -15,6 +15,10 @@ Both are built for the attitude model of the plant,
 with first-order lags and saturate; the heading integrates ``r / cos(theta)``), which the MPC
 predicts with. The plant lives with the vehicles; this package does not import it.
 
+Hydrodynamic vehicles are steered by fins and a propeller instead: :class:`FinAutopilot`
+(:mod:`.autopilot`) turns the same desired heading and pitch, and the cruise speed, into
+rudder, stern-plane and rpm commands.
+
 2-D mode (``dims=2``): the pitch axis is off, ``q_cmd`` is always 0 and ``q_max``,
 ``t_pitch`` and ``theta_max`` are not used (``theta`` is taken as given, normally 0).
 """
@@ -25,11 +29,15 @@ from typing import Protocol
 
 from ..errors import PlannerError
 from ..vehicles.params import VehicleParams
+from .autopilot import AutopilotGains, AutopilotPlant, FinAutopilot
 from .config import TrackerConfig
 from .mpc import MPCTracker
 from .rate import RateTracker, rate_law
 
 __all__ = [
+    "AutopilotGains",
+    "AutopilotPlant",
+    "FinAutopilot",
     "TrackerConfig",
     "Tracker",
     "RateTracker",

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from ..errors import PlannerError
+from .autopilot import AutopilotGains
 
 __all__ = ["TrackerConfig", "check_limits"]
 
@@ -19,6 +20,12 @@ class TrackerConfig:
     with a rate time constant ``T`` the heading loop is critically damped at ``k T = 1/4``
     (the defaults with ``T = 0.5`` s). ``max_rate_change`` bounds the change of each MPC rate
     command per step (rad/s). ``horizon_steps`` is the MPC horizon ``N_c``.
+
+    ``guidance`` chooses the line of sight (:class:`fluidnav.guidance.PathGuidance`): plain
+    ``los``, integral ``ilos`` (gain ``ilos_kappa``) or adaptive ``alos`` (gains
+    ``alos_gamma_h``, ``alos_gamma_v``); the last two remove the standing cross-track error
+    of a current. ``autopilot`` holds the gains of the fin and propeller autopilots of a
+    hydrodynamic vehicle (REMUS 100); the kinematic vehicle does not use them.
     """
 
     name: Literal["rate", "mpc"] = "mpc"
@@ -31,6 +38,11 @@ class TrackerConfig:
     w_r: float = 0.1
     w_q: float = 0.1
     max_rate_change: float = math.radians(5.0)  # per step, rad/s
+    guidance: Literal["los", "ilos", "alos"] = "los"
+    ilos_kappa: float = 1.0
+    alos_gamma_h: float = 0.002
+    alos_gamma_v: float = 0.002
+    autopilot: AutopilotGains = field(default_factory=AutopilotGains)
 
 
 def check_limits(dt: float, dims: int) -> None:

@@ -1,0 +1,157 @@
+"""Fin and propeller autopilots: heading -> rudder, pitch -> stern planes, speed -> rpm.
+
+A hydrodynamic vehicle (Fossen's REMUS 100, :mod:`fluidnav.vehicles.remus100`) is not steered
+by rate commands but by its fins and propeller. :class:`FinAutopilot` closes three loops every
+control period ``dt``:
+
+- heading, cascaded: the yaw-rate command ``r_d = sat(k_h wrap(psi_d - psi), r_max)`` (the
+  planner's turn-rate limit), then the rudder ``delta_r = sat(k_ff r_d + k_r (r_d - r) +
+  k_ri int(r_d - r), delta_max)``; ``delta_r > 0`` turns to starboard;
+- pitch, the PID of Fossen's ``depthHeadingAutopilot`` (PVS) without its depth loop (the line of
+  sight turns the depth error into the pitch command): ``delta_s = sat(k_p (theta - theta_d) +
+  k_d q + k_i int(theta - theta_d), delta_max)``, ``theta_d`` within the vehicle's pitch limit;
+  ``delta_s > 0`` pitches the bow down;
+- speed: ``n = sat(n_ff(U_d) + k_u (U_d - U) + k_ui int(U_d - U), 0, n_max)`` with the
+  feed-forward ``n_ff = U_d x rpm_per_mps`` (the model's own steady speed per rpm), ``U`` the
+  speed through the water.
+
+Every integrator stops while its actuator is saturated in the direction of its error (anti
+windup). This room knows nothing of the model: the vehicle hands its limits and its steady
+speed per rpm in an :class:`AutopilotPlant`.
+
+Examples
+--------
+>>> import math
+>>> plant = AutopilotPlant(max_rudder=math.radians(15), max_stern_plane=math.radians(15),
+...                        max_rpm=1525.0, rpm_per_mps=597.0, speed_mps=2.5,
+...                        max_yaw_rate=math.radians(7), max_pitch=math.radians(20))
+>>> ap = FinAutopilot(AutopilotGains(), plant, dt=0.02)
+>>> dr, ds, n = ap.step(0.0, 0.0, 0.0, 0.0, 2.5, math.radians(90.0), 0.0)
+>>> round(math.degrees(dr), 1), round(ds, 6), round(n, 1)
+(15.0, 0.0, 1492.5)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import PlannerError
+
+__all__ = ["AutopilotGains", "AutopilotPlant", "FinAutopilot"]
+
+
+def _g(default: float, key: str, doc: str) -> Any:
+    return field(default=default, metadata={"file_key": key, "doc": doc, "ge": 0, "le": 1e5})
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class AutopilotGains:
+    """Gains of :class:`FinAutopilot` (``tracker.autopilot`` in a scenario file).
+
+    The pitch gains are PVS's ``depthHeadingAutopilot`` (``Kp_theta = 5``, ``Kd_theta = 2``,
+    ``Ki_theta = 0.3``); the heading and speed gains were tuned on the REMUS 100 model
+    (``tests/test_remus100.py`` pins their step responses): a 90 deg heading step turns at
+    the yaw-rate limit and settles within 2 deg without overshooting by more than 3 deg.
+    """
+
+    heading_gain: float = _g(0.6, "heading_gain_per_s", "Yaw-rate command per heading error, "
+                             "1/s.")
+    yaw_rate_feedforward: float = _g(1.6, "yaw_rate_feedforward_s", "Rudder per commanded "
+                                     "yaw rate (rad per rad/s), s.")
+    yaw_rate_gain: float = _g(3.0, "yaw_rate_gain_s", "Rudder per yaw-rate error (rad per "
+                              "rad/s), s.")
+    yaw_rate_integral: float = _g(1.0, "yaw_rate_integral", "Rudder per integrated yaw-rate "
+                                  "error (rad per rad; dimensionless).")
+    pitch_gain: float = _g(5.0, "pitch_gain", "Stern plane per pitch error (rad per rad; PVS "
+                           "Kp_theta).")
+    pitch_rate_gain: float = _g(2.0, "pitch_rate_gain_s", "Stern plane per pitch rate (rad per "
+                                "rad/s; PVS Kd_theta), s.")
+    pitch_integral: float = _g(0.3, "pitch_integral_per_s", "Stern plane per integrated pitch "
+                               "error (rad per rad s; PVS Ki_theta), 1/s.")
+    speed_gain: float = _g(300.0, "speed_gain_rpm_per_mps", "Propeller speed per speed error, "
+                           "rpm per m/s.")
+    speed_integral: float = _g(60.0, "speed_integral_rpm_per_m", "Propeller speed per "
+                               "integrated speed error, rpm per m.")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class AutopilotPlant:
+    """What the autopilots know of the vehicle: its actuator limits and its cruise.
+
+    Angles in rad, rates in rad/s, ``rpm_per_mps`` the propeller speed that holds each m/s of
+    steady straight running.
+    """
+
+    max_rudder: float
+    max_stern_plane: float
+    max_rpm: float
+    rpm_per_mps: float
+    speed_mps: float
+    max_yaw_rate: float
+    max_pitch: float
+
+
+def _sat(x: float, lim: float) -> float:
+    return lim if x > lim else (-lim if x < -lim else x)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class FinAutopilot:
+    """Heading, pitch and speed autopilots (module docstring), stepped every ``dt`` s.
+
+    Parameters
+    ----------
+    gains : AutopilotGains
+    plant : AutopilotPlant
+    dt : float
+        Control period, s.
+    dims : int
+        3, or 2 (the pitch is then held at 0).
+    """
+
+    def __init__(self, gains: AutopilotGains, plant: AutopilotPlant, dt: float,
+                 dims: int = 3) -> None:
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise PlannerError(f"autopilot.dt: must be finite and > 0, got {dt}")
+        self.gains = gains
+        self.plant = plant
+        self.dt = float(dt)
+        self.dims = dims
+        self.reset()
+
+    def reset(self) -> None:
+        """Empty the integrators."""
+        self._i_r = 0.0
+        self._i_theta = 0.0
+        self._i_u = 0.0
+
+    def step(self, psi: float, theta: float, r: float, q: float, speed: float, psi_d: float,
+             theta_d: float) -> tuple[float, float, float]:
+        """``(delta_r, delta_s, n)``: fin angles (rad) and propeller speed (rpm), within the
+        plant's limits, for the next ``dt``."""
+        g, pl, dt = self.gains, self.plant, self.dt
+        r_d = _sat(g.heading_gain * _wrap(psi_d - psi), pl.max_yaw_rate)
+        e_r = r_d - r
+        rud = g.yaw_rate_feedforward * r_d + g.yaw_rate_gain * e_r
+        rudder = _sat(rud + g.yaw_rate_integral * self._i_r, pl.max_rudder)
+        if abs(rudder) < pl.max_rudder or e_r * rudder < 0.0:
+            self._i_r += e_r * dt
+        theta_c = _sat(theta_d, pl.max_pitch) if self.dims == 3 else 0.0
+        e_th = _wrap(theta - theta_c)
+        sp = g.pitch_gain * e_th + g.pitch_rate_gain * q
+        stern = _sat(sp + g.pitch_integral * self._i_theta, pl.max_stern_plane)
+        if abs(stern) < pl.max_stern_plane or e_th * stern < 0.0:
+            self._i_theta += e_th * dt
+        e_u = pl.speed_mps - speed
+        n_ff = pl.rpm_per_mps * pl.speed_mps
+        rpm = n_ff + g.speed_gain * e_u + g.speed_integral * self._i_u
+        n = min(max(rpm, 0.0), pl.max_rpm)
+        if (0.0 < rpm < pl.max_rpm) or (rpm >= pl.max_rpm and e_u < 0.0) or (
+                rpm <= 0.0 and e_u > 0.0):
+            self._i_u += e_u * dt
+        return rudder, stern, n
