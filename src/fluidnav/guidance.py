@@ -14,6 +14,11 @@ Towards a target ``T`` on a path with angles ``psi_T`` (heading of the path) and
 means it is below the path (it then pitches nose-up). The paper's ``arcsin(-e/sqrt(Delta^2 +
 e^2))`` is the same angle as ``atan(-e/Delta)``.
 
+In a current the vehicle crabs: plain LOS then leaves a standing cross-track error (or, with
+a path redrawn through the vehicle every cycle, as the planners here draw it, a drift off the
+path). :class:`PathGuidance` adds Fossen's integral (ILOS) and adaptive (ALOS) line of sight
+for heading and pitch, which remove it.
+
 Every function broadcasts over leading axes of the points (coordinate on the last axis) and
 over the angles; single points give NumPy float scalars (which are Python floats).
 """
@@ -31,6 +36,7 @@ from .errors import PlannerError
 from .geometry import FloatArray
 
 __all__ = [
+    "PathGuidance",
     "TurnCommitment",
     "los_angles_fast",
     "wrap_angle",
@@ -299,3 +305,126 @@ class TurnCommitment:
         if err * self._side < 0.0:  # the shorter way flipped: keep turning the same way
             return float(wrap_angle(psi + self._side * self.threshold))
         return psi_d
+
+
+_GUIDANCE = ("los", "ilos", "alos")
+
+
+class PathGuidance:
+    """Line of sight to the planner's path: plain (``los``), integral (``ilos``) or adaptive
+    (``alos``), for heading and pitch (Fossen, *Handbook of Marine Craft Hydrodynamics and
+    Motion Control*, 2nd ed., 2021, sections 12.4-12.5; Fossen 2023, "An adaptive
+    line-of-sight (ALOS) guidance law for path following of aircraft and marine craft").
+
+    ``los`` is :func:`los_angles` (``los_angles_fast``), unchanged. The other two need a
+    cross-track error that a current makes grow, but the planners redraw their path through
+    the vehicle every cycle (the flow's streamline through it), which hides the drift. So the
+    guidance keeps it: ``D``, the vehicle's displacement across the commanded direction of
+    travel ``d`` (``D += dp - (dp . d) d`` every control step, then projected normal to the new
+    direction), read as ``e_h = D . n_h`` (starboard of the path, ``n_h = (-sin chi, cos chi,
+    0)``) and ``e_v = D . n_v`` (below it). For a path that does not move, ``D`` is the change
+    of the usual cross-track error. Then, with the look-ahead ``Delta``:
+
+    - ILOS: ``psi_d = psi_LOS - atan((e_h + kappa y) / Delta)``, ``y' = Delta e_h / (Delta^2 +
+      (e_h + kappa y)^2)``; pitch alike (``theta_d = theta_LOS + atan((e_v + kappa z) /
+      Delta)``);
+    - ALOS: ``psi_d = psi_LOS - beta_hat - atan(e_h / Delta)``, ``beta_hat' = gamma_h Delta
+      e_h / sqrt(Delta^2 + e_h^2)`` (the crab angle's estimate); pitch alike with
+      ``alpha_hat`` and ``gamma_v``.
+
+    Both converge to ``e = 0`` with the heading offset by the crab angle: the vehicle holds
+    the path's course over ground. Linearised at speed ``U``, ILOS's damping ratio is
+    ``sqrt(U / kappa) / 2`` and ALOS's ``sqrt(U / gamma) / (2 Delta)``; the defaults
+    (``kappa = 1``, ``gamma = 0.02``) are near critical at 1.5 to 2.5 m/s with ``Delta = 5`` m.
+
+    Parameters
+    ----------
+    kind : {"los", "ilos", "alos"}
+    lookahead_m : float
+        ``Delta`` (both planes), m.
+    dt : float
+        The period of :meth:`angles`, s.
+    kappa, gamma_h, gamma_v : float
+        ILOS's integral gain; ALOS's adaptation gains, rad/(m s).
+
+    Examples
+    --------
+    A northbound path; the water pushes the vehicle east at 0.5 m/s while it runs at 1.5 m/s:
+
+    >>> g = PathGuidance("alos", 5.0, dt=0.1)
+    >>> p, psi = np.array([0.0, 0.0]), 0.0
+    >>> for _ in range(2000):
+    ...     psi_d, _ = g.angles(p, p + [5.0, 0.0], 0.0, 0.0, np.array([1.0, 0.0]))
+    ...     psi += 0.5 * (psi_d - psi)  # a quick heading loop
+    ...     p = p + 0.1 * np.array([1.5 * math.cos(psi), 1.5 * math.sin(psi) + 0.5])
+    >>> round(abs(float(g.cross_track[0])), 3), round(math.degrees(psi), 1)  # on it, crabbing
+    (0.0, -19.5)
+    """
+
+    def __init__(self, kind: str = "los", lookahead_m: float = 5.0, *, dt: float,
+                 kappa: float = 1.0, gamma_h: float = 0.02, gamma_v: float = 0.02) -> None:
+        if kind not in _GUIDANCE:
+            raise PlannerError(f"tracker.guidance: must be one of {', '.join(_GUIDANCE)}, got "
+                               f"{kind!r}")
+        self.kind = kind
+        self.delta = _look_ahead("tracker.lookahead_m", lookahead_m)
+        self.dt = _look_ahead("guidance.dt", dt)
+        self.kappa = _look_ahead("tracker.ilos_kappa", kappa)
+        self.gamma_h = _look_ahead("tracker.alos_gamma_h", gamma_h)
+        self.gamma_v = _look_ahead("tracker.alos_gamma_v", gamma_v)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the drift and the integral or adaptive states."""
+        self._drift: FloatArray | None = None
+        self._prev: FloatArray | None = None
+        self._dir: FloatArray | None = None
+        self.states = np.zeros(2)  # ILOS: y, z integrals (m); ALOS: beta_hat, alpha_hat (rad)
+        self.cross_track = np.zeros(2)  # e_h, e_v (m)
+
+    def _errors(self, position: FloatArray, direction: FloatArray) -> tuple[float, float]:
+        """``(e_h, e_v)``: the kept drift across ``direction`` (unit), read in its frame."""
+        d = direction.shape[0]
+        unit = direction / max(float(np.linalg.norm(direction)), 1e-12)
+        if self._drift is None or self._prev is None or self._dir is None:
+            self._drift = np.zeros(d)
+        else:
+            dp = position - self._prev
+            self._drift = self._drift + dp - float(dp @ self._dir) * self._dir
+        self._drift = self._drift - float(self._drift @ unit) * unit
+        self._prev, self._dir = position.copy(), unit
+        chi = math.atan2(unit[1], unit[0])
+        e_h = -self._drift[0] * math.sin(chi) + self._drift[1] * math.cos(chi)
+        e_v = 0.0
+        if d == 3:
+            th = math.atan2(-unit[2], math.hypot(unit[0], unit[1]))
+            e_v = float(self._drift @ np.array([math.sin(th) * math.cos(chi),
+                                                math.sin(th) * math.sin(chi), math.cos(th)]))
+        self.cross_track[:] = (e_h, e_v)
+        return float(e_h), e_v
+
+    def angles(self, position: FloatArray, target: FloatArray, psi_t: float, theta_t: float,
+               direction: FloatArray) -> tuple[float, float]:
+        """Desired heading and pitch (rad) towards the path through ``target`` with angles
+        ``psi_t``, ``theta_t``; ``direction`` is the commanded direction of travel (unit)."""
+        look = self.delta
+        psi_d, theta_d = los_angles_fast(position, target, psi_t, theta_t, look, look)
+        if self.kind == "los":
+            return psi_d, theta_d
+        e_h, e_v = self._errors(np.asarray(position, dtype=np.float64),
+                                np.asarray(direction, dtype=np.float64))
+        dt, st = self.dt, self.states
+        if self.kind == "ilos":
+            k = self.kappa
+            st[0] += dt * look * e_h / (look * look + (e_h + k * st[0]) ** 2)
+            psi_d = psi_d - math.atan((e_h + k * st[0]) / look)
+            if position.shape[0] == 3:
+                st[1] += dt * look * e_v / (look * look + (e_v + k * st[1]) ** 2)
+                theta_d = theta_d + math.atan((e_v + k * st[1]) / look)
+        else:
+            st[0] += dt * self.gamma_h * look * e_h / math.sqrt(look * look + e_h * e_h)
+            psi_d = psi_d - st[0] - math.atan(e_h / look)
+            if position.shape[0] == 3:
+                st[1] += dt * self.gamma_v * look * e_v / math.sqrt(look * look + e_v * e_v)
+                theta_d = theta_d + st[1] + math.atan(e_v / look)
+        return float(wrap_angle(psi_d)), float(theta_d)
