@@ -99,6 +99,8 @@ class Observation:
         The planning envelopes of the obstacles the sensor sees, with their velocities.
     depth_limits : (min, max) m or None
     yaw_rate, pitch_rate : float, rad/s, the body rates now (0 when unknown)
+    current : (D,) m/s or None, the water's velocity at the vehicle (NED) as the vehicle
+        knows it (None: still water, or unknown)
     """
 
     t: float
@@ -112,6 +114,7 @@ class Observation:
     depth_limits: tuple[float, float] | None = None
     yaw_rate: float = 0.0
     pitch_rate: float = 0.0
+    current: FloatArray | None = None
 
     @property
     def dims(self) -> int:

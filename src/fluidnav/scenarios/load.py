@@ -33,6 +33,7 @@ from ..errors import FluidnavError, ScenarioError
 from ..obstacles import SHAPES_2D, SHAPES_3D, Obstacle
 from ..planners.base import PLANNERS, PlannerConfig
 from ..sim.config import Scenario, SensorConfig, TrackerConfig
+from ..sim.currents import CURRENTS
 from ..vehicles import VEHICLES
 from . import keys as K
 from . import schema as S
@@ -239,6 +240,22 @@ def _vehicle(m: S.ScenarioModel) -> Any:
     return K.section_from_model(cls.Params, m.vehicle, "vehicle")
 
 
+def _current(m: S.ScenarioModel) -> Any:
+    """The ``current`` section as its dataclass (None when absent)."""
+    if m.current is None:
+        return None
+    if m.current_mps is not None:
+        raise _fail("current", "give either current or current_mps, not both")
+    cls = CURRENTS[m.current.kind]
+    spec = K.section_from_model(cls, m.current, "current")
+    if m.current.kind == "constant":
+        _check_len("current.velocity_mps", list(spec.velocity_mps), m.dims)
+    if m.current.kind == "profile" and m.dims == 2:
+        raise _fail("current.kind", "a depth profile needs a 3-D scenario, got 'profile' "
+                    "with dims 2")
+    return spec
+
+
 def _planner(m: S.ScenarioModel) -> PlannerConfig:
     p: Any = m.planner
     if p.name not in PLANNERS:
@@ -399,6 +416,7 @@ def to_scenario(m: S.ScenarioModel) -> Scenario:
         depth_limits_m=depth_limits,
         sensor=K.section_from_model(SensorConfig, m.sensor, "sensor"),
         current_mps=tuple(m.current_mps) if m.current_mps is not None else None,
+        current=_current(m),
         planner=planner,
         tracker=K.section_from_model(TrackerConfig, m.tracker, "tracker"),
         obstacles=obstacles,

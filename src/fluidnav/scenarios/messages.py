@@ -74,7 +74,7 @@ def _is_tag(loc: tuple[int | str, ...], i: int) -> bool:
     item = loc[i]
     if i >= 2 and loc[i - 2] == "obstacles" and isinstance(loc[i - 1], int):
         return item in S.SHAPE_MODELS
-    return i == 1 and loc[0] == "vehicle" and item in S.VEHICLE_MODELS
+    return i == 1 and loc[0] in ("vehicle", "current") and item in S.TAGGED[str(loc[0])][1]
 
 
 def _path(loc: tuple[int | str, ...]) -> str:
@@ -98,6 +98,8 @@ def _unwrap_model(annotation: Any) -> Any:
             return S.SHAPE_MODELS
         if arg is S.VEHICLE_MODELS.get("kinematic"):
             return S.VEHICLE_MODELS
+        if arg is S.CURRENT_MODELS.get("constant"):
+            return S.CURRENT_MODELS
         found = _unwrap_model(arg)
         if found is not None:
             return found
@@ -190,6 +192,10 @@ def _describe(err: Any, root: Any = None, prefix: str = "") -> str:
         if not isinstance(tag, str):
             return f"vehicle.model: must be a model name (one of {models}), got {show(tag)}"
         return f"vehicle.model: unknown model {show(tag)} (one of {models})"
+    if kind == "union_tag_invalid" and (path == "current" or loc[:1] == ("current",)):
+        kinds = ", ".join(S.CURRENT_MODELS)
+        tag = value.get("kind") if isinstance(value, dict) else ctx.get("tag")
+        return f"current.kind: unknown kind {show(tag)} (one of {kinds})"
     if kind == "union_tag_invalid":
         shapes = ", ".join(S.SHAPE_MODELS)
         tag = value.get("shape") if isinstance(value, dict) else ctx.get("tag")

@@ -27,6 +27,7 @@ from ..cones import ConeConfig
 from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
 from ..sim.config import Scenario, SensorConfig
+from ..sim.currents import CURRENTS
 from ..tracking import TrackerConfig
 from ..vehicles import VEHICLES, VehicleParams
 from .keys import (
@@ -51,6 +52,8 @@ __all__ = [
     "ScenarioModel",
     "VehicleModel",
     "VEHICLE_MODELS",
+    "CurrentModel",
+    "CURRENT_MODELS",
     "StartModel",
     "GoalModel",
     "SensorModel",
@@ -134,6 +137,27 @@ VehicleModel: Any = Annotated[
     Discriminator(_vehicle_tag),
 ]
 """The ``vehicle`` section: one of :data:`VEHICLE_MODELS`, chosen by its ``model`` key."""
+
+
+def _current_model(kind: str, cls: type) -> type[Strict]:
+    doc = (cls.__doc__ or kind).strip().splitlines()[0]
+    return section_model(cls, f"CurrentModel_{kind}", f"The ocean current: {doc}")
+
+
+CURRENT_MODELS: dict[str, type[Strict]] = {k: _current_model(k, c) for k, c in CURRENTS.items()}
+"""The ``current`` section of each kind (constant, profile, netcdf), from its dataclass."""
+
+
+def _current_tag(v: Any) -> str:
+    kind = v.get("kind", "constant") if isinstance(v, dict) else getattr(v, "kind", None)
+    return kind if isinstance(kind, str) else "?"
+
+
+CurrentModel: Any = Annotated[
+    Union[tuple(Annotated[m, Tag(n)] for n, m in CURRENT_MODELS.items())],  # noqa: UP007
+    Discriminator(_current_tag),
+]
+"""The ``current`` section: one of :data:`CURRENT_MODELS`, chosen by its ``kind`` key."""
 
 
 class StartModel(_Strict):
@@ -425,7 +449,12 @@ class ScenarioModel(_Strict):
         default_factory=_factory(SensorModel), description="What the planner can see (SPEC 10)."
     )
     current_mps: Annotated[list[Speed], Field(min_length=2, max_length=3)] | None = Field(
-        None, description="Optional uniform ocean current [vx, vy(, vz)], m/s."
+        None, description="Optional uniform ocean current [vx, vy(, vz)], m/s (the same as "
+        "current: {kind: constant, velocity_mps: [...]})."
+    )
+    current: CurrentModel | None = Field(
+        None, description="Optional ocean current (SPEC 9): 'kind' chooses constant, a depth "
+        "profile or a NetCDF grid; the vehicle moves through it and the planner is told it.",
     )
     planner: PlannerModel = Field(  # type: ignore[valid-type]
         default_factory=_factory(PlannerModel), description="The planner (SPEC 3-7)."
@@ -451,6 +480,7 @@ class ScenarioModel(_Strict):
 TAGGED: dict[str, tuple[str, dict[str, Any]]] = {
     "obstacles": ("shape", SHAPE_MODELS),
     "vehicle": ("model", VEHICLE_MODELS),
+    "current": ("kind", CURRENT_MODELS),
 }
 """The tagged unions of the file: where they are, their tag key and their models by tag."""
 

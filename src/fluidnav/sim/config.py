@@ -17,6 +17,7 @@ from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
 from ..tracking import TrackerConfig
 from ..vehicles.params import VehicleParams
+from .currents import ConstantCurrent, GriddedCurrent, ProfileCurrent
 
 __all__ = [
     "VehicleParams",
@@ -54,7 +55,9 @@ class Scenario:
     Positions are NED metres with length ``dims`` (2 or 3). ``heading`` and ``pitch`` in rad.
     The vehicle integrates every ``dt_s``; the planner runs every ``dt_plan_s`` and the
     controller (tracker or autopilots) every ``dt_control_s`` (each None: every step, and the
-    controller with the planner).
+    controller with the planner). ``current`` is the ocean current
+    (:mod:`fluidnav.sim.currents`); ``current_mps``, a uniform vector, is the older spelling
+    of a constant one.
     """
 
     name: str = "scenario"
@@ -75,6 +78,7 @@ class Scenario:
     depth_limits_m: tuple[float, float] | None = None
     sensor: SensorConfig = field(default_factory=SensorConfig)
     current_mps: tuple[float, ...] | None = None
+    current: ConstantCurrent | ProfileCurrent | GriddedCurrent | None = None
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     obstacles: tuple[Obstacle, ...] = ()
@@ -90,6 +94,12 @@ class Scenario:
         _finite_pos("goal.tolerance_m", self.goal_tolerance_m)
         for k, o in enumerate(self.obstacles):
             _require(o.dim == self.dims, f"obstacles[{k}]", f"{self.dims}-D", f"{o.dim}-D")
+        if self.current is not None and self.current_mps is not None:
+            raise ScenarioError(f"current: give either current or current_mps, got both "
+                                f"(current_mps {list(self.current_mps)})")
+        if isinstance(self.current, ProfileCurrent) and self.dims == 2:
+            raise ScenarioError("current.kind: a depth profile needs a 3-D scenario, got "
+                                "'profile' with dims 2")
 
     @property
     def flow_params(self) -> FlowParams:

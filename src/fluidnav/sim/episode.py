@@ -16,12 +16,13 @@ import numpy as np
 
 from .. import tracking
 from ..geometry import FloatArray
-from ..guidance import TurnCommitment, los_angles_fast
+from ..guidance import PathGuidance, TurnCommitment
 from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, make_planner
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import Navigation, make_vehicle
 from .config import Scenario
+from .currents import make_current
 from .result import EpisodeResult
 from .world import World
 
@@ -105,25 +106,36 @@ class _Episode:
         self.controller = self.vehicle.controller(sc.tracker, sc.dt_s * sc.control_every)
         self.controller.reset()
         self.commit = TurnCommitment()
+        tr = sc.tracker
+        self.guide = PathGuidance(tr.guidance, tr.lookahead_m, dt=sc.dt_s * sc.control_every,
+                                  kappa=tr.ilos_kappa, gamma_h=tr.alos_gamma_h,
+                                  gamma_v=tr.alos_gamma_v)
         self.route = [np.asarray(p, dtype=np.float64) for p in sc.route]
         self.accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m)
         self.wp = 0
-        self.current = (None if sc.current_mps is None
-                        else np.asarray(sc.current_mps, dtype=np.float64))
+        self.current = make_current(sc.current if sc.current is not None else sc.current_mps,
+                                    sc.dims)
         self.state = self.vehicle.initial_state(sc.start, sc.heading, sc.pitch)
         self.cmd: Command | None = None
         self.known_idx = np.zeros(0, dtype=np.int64)
         self.u: typing.Any = None
         self.infeasible = 0
 
-    def plan(self, t: float, nav: Navigation, rec: _Record, j: int) -> Command:
-        """Sense and plan at ``t``; the command is recorded for sample ``j``."""
+    def current_at(self, position: FloatArray, t: float) -> FloatArray | None:
+        """The water's velocity at ``position`` and ``t`` (None: still water)."""
+        return None if self.current is None else self.current.at(position, t)
+
+    def plan(self, t: float, nav: Navigation, rec: _Record, j: int,
+             current: FloatArray | None = None) -> Command:
+        """Sense and plan at ``t`` (told the ``current`` at the vehicle); the command is
+        recorded for sample ``j``."""
         sc = self.scenario
         oset, self.known_idx = observe(self.world, nav.position, t, sc, self.rng)
         cmd = self.planner.plan(Observation(
             t=t, position=nav.position.copy(), velocity=nav.velocity, heading=nav.heading,
             pitch=nav.pitch, speed=nav.speed, goal=self.route[self.wp], obstacles=oset,
             depth_limits=sc.depth_limits_m, yaw_rate=nav.yaw_rate, pitch_rate=nav.pitch_rate,
+            current=None if current is None else current.copy(),
         ))
         if not cmd.feasible:
             self.infeasible += 1
@@ -135,11 +147,10 @@ class _Episode:
         psi_d = theta_d = 0.0
         if not self.vehicle.follows_flow:
             sc = self.scenario
-            look = sc.tracker.lookahead_m
             pos = nav.position
-            psi_d, theta_d = los_angles_fast(
+            psi_d, theta_d = self.guide.angles(
                 pos, np.asarray(cmd.target, dtype=np.float64), cmd.path_psi, cmd.path_theta,
-                look, look,
+                np.asarray(cmd.direction, dtype=np.float64),
             )
             theta_d = _depth_guard(theta_d, float(pos[2]) if sc.dims == 3 else 0.0,
                                    sc.depth_limits_m)
@@ -211,15 +222,16 @@ def run_episode(
             break
         ep.advance_route(pos)
         planned = j % plan_every == 0 or ep.cmd is None
+        current = ep.current_at(pos, t)
         tic = time.perf_counter()
         if planned:
-            ep.cmd = ep.plan(t, nav, rec, j)
+            ep.cmd = ep.plan(t, nav, rec, j, current)
         cmd = typing.cast(Command, ep.cmd)
         if j % control_every == 0 or ep.u is None or follows:
             ep.u = ep.control(nav, cmd)
         if planned:
             rec.planning[j] = time.perf_counter() - tic
-        ep.state = ep.vehicle.step(ep.state, ep.u, dt, ep.current)
+        ep.state = ep.vehicle.step(ep.state, ep.u, dt, current)
         if follows:
             ep.cmd = None  # the point vehicle re-reads the flow every step
         j += 1
