@@ -38,8 +38,8 @@ def _predict_gaps(
     cand_psi: FloatArray, cand_theta: FloatArray, r_max: float, q_max: float,
     tau_yaw: float, tau_pitch: float, centers: FloatArray, vels: FloatArray,
     radii: FloatArray, horizon_s: float, dt: float, stop_below: float,
-    static: FloatArray, static_dims: int, static_horizon_s: float, out_gap: FloatArray,
-    out_k: np.ndarray, out_t: FloatArray, out_enter: np.ndarray,
+    static: FloatArray, static_dims: int, static_horizon_s: float, cur: FloatArray,
+    out_gap: FloatArray, out_k: np.ndarray, out_t: FloatArray, out_enter: np.ndarray,
 ) -> None:
     n_steps = int(math.ceil(max(horizon_s, static_horizon_s) / dt))
     gain = 2.0  # 1/s: the commanded rate is gain * heading error, saturated
@@ -84,6 +84,9 @@ def _predict_gaps(
             x += speed * ct * math.cos(psi) * dt
             y += speed * ct * math.sin(psi) * dt
             z -= speed * math.sin(theta) * dt
+            x += cur[0] * dt  # the water carries it (exactly nothing in still water)
+            y += cur[1] * dt
+            z += cur[2] * dt
         out_gap[c] = best
         out_k[c] = best_k
         out_t[c] = best_t
@@ -109,6 +112,7 @@ def predict_gaps(
     stop_below: float = -math.inf,
     static: ObstacleSet | None = None,
     static_horizon_s: float = 0.0,
+    current: ArrayLike | None = None,
 ) -> TurnPrediction:
     """How close the vehicle comes to moving spheres if it turns onto each candidate heading.
 
@@ -149,6 +153,8 @@ def predict_gaps(
         Obstacles checked for entering rather than by gap.
     static_horizon_s : float
         How long they are checked (s; 0: not at all).
+    current : array_like, (D,), optional
+        The water's velocity (m/s, NED): the predicted vehicle drifts with it.
 
     Returns
     -------
@@ -185,8 +191,19 @@ def predict_gaps(
                   vehicle.max_pitch_rate, vehicle.yaw_time_constant_s,
                   vehicle.pitch_time_constant_s, ctr, vel, rad,
                   _positive("horizon_s", horizon_s), _positive("dt_s", dt_s),
-                  float(stop_below), rows, dim, sh, gap, k, t, entered)
+                  float(stop_below), rows, dim, sh, _drift(current, dim), gap, k, t, entered)
     return TurnPrediction(gap, k, t, entered)
+
+
+def _drift(current: ArrayLike | None, dim: int) -> FloatArray:
+    """The current as a contiguous (3,) vector (zeros for none)."""
+    out = np.zeros(3)
+    if current is not None:
+        c = np.asarray(current, dtype=np.float64).ravel()
+        if c.shape != (dim,) or not np.all(np.isfinite(c)):
+            raise PlannerError(f"current: must be {dim} finite numbers, got {c.tolist()}")
+        out[:dim] = c
+    return out
 
 
 def _spheres(

@@ -22,6 +22,9 @@ second obstacle arrives while the vehicle is still turning. A command that comes
 ``cone.gap_m`` of a moving obstacle's bounding sphere in ``cone.horizon_s`` is replaced by the
 nearest heading that does not (``evade``). With the cone layer alone 4 of 300 random
 encounters collide; with the check none does (``tests/test_method.py``).
+
+In a current (``observation.current``) the cone layer works with the vehicle's velocity over
+ground and the turn-aware check lets the predicted vehicle drift with the water.
 """
 
 from __future__ import annotations
@@ -52,6 +55,13 @@ class _Near(NamedTuple):
     radii: np.ndarray
     static_rows: np.ndarray  # static ones: rows in the observation's ObstacleSet
     static: ObstacleSet
+
+
+def _ground(ob: Observation) -> np.ndarray:
+    """The vehicle's velocity over ground: through the water plus the current it is told."""
+    if ob.current is None:
+        return ob.velocity
+    return np.asarray(ob.velocity, dtype=np.float64) + ob.current
 
 
 @register("hybrid")
@@ -152,7 +162,7 @@ class HybridPlanner:
         closing = ahead.t_cpa_s > 0.0
         if not (closing and ahead.alpha < ahead.beta + self.hold_angle):
             return None
-        now = cone_geometry(ob.position, ob.velocity, pb, vb, big_r)
+        now = cone_geometry(ob.position, _ground(ob), pb, vb, big_r)
         r = pb - ob.position
         best = None
         for e in range(2):
@@ -207,6 +217,7 @@ class HybridPlanner:
             near.velocities, near.radii, vehicle=self.vehicle, yaw_rate=ob.yaw_rate,
             pitch_rate=ob.pitch_rate, horizon_s=self.cone.horizon_s, stop_below=stop_below,
             static=near.static, static_horizon_s=self.cone.static_horizon_s,
+            current=ob.current,
         )
         entered = pred.entered >= 0
         gap = np.where(entered, -math.inf, pred.gap)
@@ -288,7 +299,7 @@ class HybridPlanner:
                 for k in np.flatnonzero(moving):
                     radii[k] = self._bounding_radius(oset.semi_axes[k], oset.exponents[k])
                 evasion = assess(
-                    ob.position, ob.velocity, oset, radii, config=self.cone,
+                    ob.position, _ground(ob), oset, radii, config=self.cone,
                     omega_max=self.vehicle.omega_max(self.dims), speed=self.vehicle.speed_mps,
                     desired_velocity=proposal.direction * ob.speed,
                 )

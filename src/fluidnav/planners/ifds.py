@@ -162,7 +162,8 @@ class IFDSPlanner:
         feasible = True
         if self.optimizer is not None and len(ob.obstacles):
             res = self.optimizer.optimize(
-                ob.position, ob.heading, ob.pitch, ob.goal, ob.obstacles, t0=ob.t
+                ob.position, ob.heading, ob.pitch, ob.goal, ob.obstacles, t0=ob.t,
+                current=ob.current,
             )
             params, feasible = res.params, res.feasible
         data = np.ascontiguousarray(ob.obstacles.data)

@@ -71,6 +71,8 @@ def _evaluate_batch(
     paths: FloatArray,
     cost: FloatArray,
     viol: FloatArray,
+    cur: FloatArray,
+    has_cur: bool,
 ) -> float:  # pragma: no cover - compiled
     """Predict, check and score every candidate; no input checks (the hot path).
 
@@ -84,6 +86,11 @@ def _evaluate_batch(
     is abandoned (cost and violation inf, the rest of its path
     NaN): at its first violation, or once ``length_j + w_s turn_j + ||P_j - G||``, which never
     decreases along the path and ends at the cost, exceeds it. Returns the least cost known.
+
+    With ``has_cur``, the water moves at ``cur`` (D,): a cruising step goes along the flow at
+    the ground speed ``s = c.d + sqrt(U^2 - |c|^2 + (c.d)^2)`` of a vehicle that holds that
+    course (a course it cannot hold, ``U`` below the cross-current, is a violation), and the
+    flow's own step drifts by ``c dt``.
     """
     d = p0.shape[0]
     m = cands.shape[0]
@@ -144,11 +151,26 @@ def _evaluate_batch(
             ln = math.sqrt(ln)
             dg = math.sqrt(dg)
             if cruise and ln > 0.0:
-                for i in range(d):
-                    v[i] *= speed * dt / ln
-                ln = speed * dt
+                if has_cur:
+                    gs = _ground_speed(v, ln, cur, speed)
+                    if gs <= 0.0:
+                        vio += 1.0  # the cross-current is faster than the vehicle
+                        gs = 1e-9 * speed
+                    for i in range(d):
+                        v[i] *= gs * dt / ln
+                    ln = gs * dt
+                else:
+                    for i in range(d):
+                        v[i] *= speed * dt / ln
+                    ln = speed * dt
             elif cruise and dg > 0.0:
                 vio += 1.0  # no direction to fly: a cruising vehicle cannot stand still
+            elif has_cur:
+                ln = 0.0
+                for i in range(d):
+                    v[i] += cur[i] * dt
+                    ln += v[i] * v[i]
+                ln = math.sqrt(ln)
             if ln >= dg:
                 # the goal is reached within this step: the prediction ends there
                 for i in range(d):
@@ -214,6 +236,22 @@ def _evaluate_batch(
         if vio <= 0.0 and cost[c] < bound:
             bound = cost[c]
     return bound
+
+
+@njit(cache=True, inline="always")
+def _ground_speed(v: FloatArray, ln: float, cur: FloatArray, speed: float
+                  ) -> float:  # pragma: no cover - compiled
+    """Ground speed along ``v / ln`` of a vehicle at ``speed`` through water moving at ``cur``
+    that holds that course (<= 0: it cannot)."""
+    cd = 0.0
+    c2 = 0.0
+    for i in range(v.shape[0]):
+        cd += cur[i] * v[i] / ln
+        c2 += cur[i] * cur[i]
+    disc = speed * speed - c2 + cd * cd
+    if disc < 0.0:
+        return -1.0
+    return cd + math.sqrt(disc)
 
 
 @njit(cache=True)
@@ -303,6 +341,8 @@ def _search(
     cost: FloatArray,
     viol: FloatArray,
     best_path: FloatArray,
+    cur: FloatArray,
+    has_cur: bool,
 ) -> tuple[int, int, int]:  # pragma: no cover - compiled
     """Warm start + grid, then pattern search; returns (evaluated, best index, flow rows).
 
@@ -326,6 +366,7 @@ def _search(
     bound = _evaluate_batch(
         p0, psi0, th0, goal, obs, n_flow, reach, prm, cands[:g], dt, dpsi_max, dth_max,
         theta_max, z_lo, z_hi, w_s, cruise, prune, math.inf, paths[:g], cost[:g], viol[:g],
+        cur, has_cur,
     )
     best = 0
     for c in range(1, g):
@@ -360,7 +401,7 @@ def _search(
         found = _evaluate_batch(
             p0, psi0, th0, goal, obs, n_flow, reach, prm, cands[m : m + cnt], dt, dpsi_max,
             dth_max, theta_max, z_lo, z_hi, w_s, cruise, prune, bound, paths[:cnt],
-            cost[m : m + cnt], viol[m : m + cnt],
+            cost[m : m + cnt], viol[m : m + cnt], cur, has_cur,
         )
         bound = min(bound, found)
         for c in range(cnt):

@@ -84,6 +84,13 @@ def _depth_window(depth_limits: tuple[float, float] | None) -> tuple[float, floa
     return lo, hi
 
 
+def _current(current: Any, dim: int) -> tuple[FloatArray, bool]:
+    """The current as the kernels take it: ``(vector, whether there is one)``."""
+    if current is None:
+        return np.zeros(dim), False
+    return _finite_vec("current", current, dim), True
+
+
 def _as_set(obstacles: ObstacleSet | Sequence[Obstacle], dim: int, t0: float) -> ObstacleSet:
     oset = (
         obstacles
@@ -110,6 +117,7 @@ def evaluate_candidates(
     depth_limits: tuple[float, float] | None = None,
     smoothness_weight: float = 1.0,
     prediction: Literal["cruise", "flow"] = "cruise",
+    current: Any = None,
 ) -> CandidateScores:
     """Predict, check and score a batch of candidate coefficients in one numba call.
 
@@ -141,6 +149,9 @@ def evaluate_candidates(
         ``w_s``, m per rad.
     prediction : {"cruise", "flow"}
         Step at the cruise speed along the flow, or with the flow's own velocity.
+    current : array_like, shape (D,), optional
+        The water's velocity, m/s (NED): a cruising step goes along the flow at the ground
+        speed of a vehicle holding that course, the flow's step drifts with it.
 
     Returns
     -------
@@ -184,7 +195,7 @@ def evaluate_candidates(
         cands, p0, _finite("heading", heading), _finite("pitch", pitch), g, data, len(data),
         math.inf, base.array, int(horizon_steps), dt, vehicle.max_yaw_rate * dt,
         vehicle.max_pitch_rate * dt, vehicle.max_pitch, z_lo, z_hi,
-        float(smoothness_weight), prediction == "cruise",
+        float(smoothness_weight), prediction == "cruise", *_current(current, dim),
     )
 
 
@@ -207,6 +218,8 @@ def _run(
     z_hi: float,
     w_s: float,
     cruise: bool,
+    cur: FloatArray,
+    has_cur: bool,
 ) -> CandidateScores:
     m = cands.shape[0]
     paths = np.empty((m, n + 1, p0.shape[0]))
@@ -214,7 +227,7 @@ def _run(
     viol = np.empty(m)
     _evaluate_batch(
         p0, psi0, th0, goal, data, n_flow, reach, prm, cands, dt, dpsi_max, dth_max, theta_max,
-        z_lo, z_hi, w_s, cruise, False, math.inf, paths, cost, viol,
+        z_lo, z_hi, w_s, cruise, False, math.inf, paths, cost, viol, cur, has_cur,
     )
     if not (np.all(np.isfinite(cost)) and np.all(np.isfinite(viol))):
         raise PlannerError("rolling: a prediction is not finite (check the obstacles and goal)")
@@ -415,6 +428,7 @@ class RollingOptimizer:
         goal: Any,
         obstacles: ObstacleSet | Sequence[Obstacle],
         t0: float = 0.0,
+        current: Any = None,
     ) -> RollingResult:
         """One planning cycle: choose the coefficients for the flow from ``position``.
 
@@ -431,6 +445,9 @@ class RollingOptimizer:
         t0 : float
             Time of ``position`` and of the snapshot, s; the prediction covers
             ``t0 + j * step_s``.
+        current : array_like, shape (D,), optional
+            The water's velocity now, m/s (NED), held over the horizon (see
+            :func:`evaluate_candidates`).
 
         Returns
         -------
@@ -459,7 +476,7 @@ class RollingOptimizer:
             self._periodic(), c.refine_iterations, c.step_s, self._dpsi_max, self._dth_max,
             self.vehicle.max_pitch, self._z_lo, self._z_hi, c.smoothness_weight, self._cruise,
             c.prune,
-            cands, cost, viol, path,
+            cands, cost, viol, path, *_current(current, d),
         )
         if np.any(np.isnan(cost[:m])) or np.any(np.isnan(viol[:m])):
             raise PlannerError("rolling: a prediction is not finite (check the obstacles and goal)")
