@@ -262,7 +262,7 @@ def semantic(rng: random.Random) -> Case:
         lambda: d.update(depth_limits_m=[40, 2]),
         lambda: d.update(depth_limits_m=[10, 40]),                      # start above it
         lambda: d["obstacles"][1].update(id="pier"),
-        lambda: d["vehicle"].update(model="remus100"),
+        lambda: d["vehicle"].update(model="remus100", max_rpm=0),
         lambda: d.update(schema_version=rng.choice([0, 2, 99])),
         lambda: d["obstacles"][6].update(velocity_mps=[1, 0, 0]),
         lambda: d["obstacles"][6].update(trajectory=[[5, 0, 0, 6], [1, 9, 9, 6]]),

@@ -263,7 +263,8 @@ def test_every_field_of_the_core_is_mapped() -> None:
     mapped = {"name", "description", "dims", "dt_s", "dt_plan_s", "dt_control_s", "t_max_s",
               "seed", "vehicle",
               "start", "heading", "pitch", "goal", "goal_tolerance_m", "waypoints",
-              "depth_limits_m", "sensor", "current_mps", "planner", "tracker", "obstacles"}
+              "depth_limits_m", "sensor", "current_mps", "current", "planner", "tracker",
+              "obstacles"}
     assert {f.name for f in dataclasses.fields(Scenario)} == mapped
 
 
@@ -372,8 +373,14 @@ MESSAGES: list[tuple[str, Any, str]] = [
      "goal: required key is missing"),
     ("version", _with(schema_version=2),
      "schema_version: this fluidnav reads schema version 1 only, got 2"),
-    ("remus", _with(vehicle={"model": "remus100"}),
-     "vehicle.model: unknown model 'remus100' (one of kinematic, point)"),
+    ("unknown model", _with(vehicle={"model": "remus600"}),
+     "vehicle.model: unknown model 'remus600' (one of kinematic, point, remus100)"),
+    ("remus key", _with(vehicle={"model": "remus100", "max_rpm": -5}),
+     "vehicle.max_rpm: must be > 0, got -5"),
+    ("current kind", _with(current={"kind": "tidal"}),
+     "current.kind: unknown kind 'tidal' (one of constant, profile, netcdf)"),
+    ("current key", _with(current={"kind": "profile", "depth_m": [0, 10]}),
+     "current: unknown key 'depth_m' (did you mean 'depths_m'?)"),
     ("literal", _with(planner={"name": "rrt"}),
      "planner.name: unknown planner 'rrt' (registered: " + ", ".join(PLANNERS.names()) + ")"),
     ("too short", _with(goal={"position_m": [1]}),

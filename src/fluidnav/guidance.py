@@ -308,6 +308,9 @@ class TurnCommitment:
 
 
 _GUIDANCE = ("los", "ilos", "alos")
+_COS_TURN = math.cos(math.radians(45.0))
+_STRAIGHT = math.radians(2.0)  # rad/s: the command turns slower than this on a straight leg
+_FADE_S = 5.0
 
 
 class PathGuidance:
@@ -346,6 +349,17 @@ class PathGuidance:
         The period of :meth:`angles`, s.
     kappa, gamma_h, gamma_v : float
         ILOS's integral gain; ALOS's adaptation gains, rad/(m s).
+    max_pitch : float
+        The vehicle's pitch limit, rad: what the vehicle cannot follow is not integrated.
+
+    A standing cross-track error belongs to a straight leg: while the commanded direction
+    turns faster than 2 deg/s (the flow bending round an obstacle), or the course over ground
+    is more than 45 deg off it (the vehicle turning onto it), the step adds no drift and the
+    drift and the states fade with a 5 s time constant, so that ILOS and ALOS act like LOS
+    among obstacles and take over on the legs between them. Nor does a commanded climb
+    steeper than ``max_pitch`` add drift; the vertical states stop while the pitch command is
+    beyond it. Where the path ends within the look-ahead (at the goal or a waypoint) the states
+    fade too: the last metres are plain line of sight.
 
     Examples
     --------
@@ -362,7 +376,8 @@ class PathGuidance:
     """
 
     def __init__(self, kind: str = "los", lookahead_m: float = 5.0, *, dt: float,
-                 kappa: float = 1.0, gamma_h: float = 0.02, gamma_v: float = 0.02) -> None:
+                 kappa: float = 1.0, gamma_h: float = 0.02, gamma_v: float = 0.02,
+                 max_pitch: float = 0.5 * math.pi) -> None:
         if kind not in _GUIDANCE:
             raise PlannerError(f"tracker.guidance: must be one of {', '.join(_GUIDANCE)}, got "
                                f"{kind!r}")
@@ -372,6 +387,7 @@ class PathGuidance:
         self.kappa = _look_ahead("tracker.ilos_kappa", kappa)
         self.gamma_h = _look_ahead("tracker.alos_gamma_h", gamma_h)
         self.gamma_v = _look_ahead("tracker.alos_gamma_v", gamma_v)
+        self.max_pitch = float(max_pitch)
         self.reset()
 
     def reset(self) -> None:
@@ -382,16 +398,31 @@ class PathGuidance:
         self.states = np.zeros(2)  # ILOS: y, z integrals (m); ALOS: beta_hat, alpha_hat (rad)
         self.cross_track = np.zeros(2)  # e_h, e_v (m)
 
-    def _errors(self, position: FloatArray, direction: FloatArray) -> tuple[float, float]:
-        """``(e_h, e_v)``: the kept drift across ``direction`` (unit), read in its frame."""
+    def _errors(self, position: FloatArray, direction: FloatArray,
+                end: bool) -> tuple[float, float]:
+        """``(e_h, e_v)``: the kept drift across ``direction`` (unit), read in its frame;
+        ``end``: the path ends within the look-ahead (a goal or waypoint)."""
         d = direction.shape[0]
         unit = direction / max(float(np.linalg.norm(direction)), 1e-12)
         if self._drift is None or self._prev is None or self._dir is None:
             self._drift = np.zeros(d)
         else:
             dp = position - self._prev
-            self._drift = self._drift + dp - float(dp @ self._dir) * self._dir
+            along = float(dp @ self._dir)
+            turn = math.acos(max(-1.0, min(1.0, float(unit @ self._dir))))
+            # only a straight leg has a standing cross-track error: a command that turns (the
+            # flow bending round an obstacle), or a course more than 45 deg off it (the vehicle
+            # turning onto it), is no drift, and what was learnt fades (in 5 s)
+            if not end and turn <= _STRAIGHT * self.dt and along > _COS_TURN * float(
+                    np.linalg.norm(dp)):
+                self._drift = self._drift + dp - along * self._dir
+            else:
+                fade = math.exp(-self.dt / _FADE_S)
+                self._drift = self._drift * fade
+                self.states *= fade
         self._drift = self._drift - float(self._drift @ unit) * unit
+        if d == 3 and abs(unit[2]) > math.sin(self.max_pitch):
+            self._drift[2] = 0.0  # a climb the vehicle cannot fly is no drift
         self._prev, self._dir = position.copy(), unit
         chi = math.atan2(unit[1], unit[0])
         e_h = -self._drift[0] * math.sin(chi) + self._drift[1] * math.cos(chi)
@@ -411,20 +442,23 @@ class PathGuidance:
         psi_d, theta_d = los_angles_fast(position, target, psi_t, theta_t, look, look)
         if self.kind == "los":
             return psi_d, theta_d
-        e_h, e_v = self._errors(np.asarray(position, dtype=np.float64),
-                                np.asarray(direction, dtype=np.float64))
+        pos = np.asarray(position, dtype=np.float64)
+        end = float(np.linalg.norm(np.asarray(target, dtype=np.float64) - pos)) < 0.99 * look
+        e_h, e_v = self._errors(pos, np.asarray(direction, dtype=np.float64), end)
         dt, st = self.dt, self.states
         if self.kind == "ilos":
             k = self.kappa
             st[0] += dt * look * e_h / (look * look + (e_h + k * st[0]) ** 2)
             psi_d = psi_d - math.atan((e_h + k * st[0]) / look)
             if position.shape[0] == 3:
-                st[1] += dt * look * e_v / (look * look + (e_v + k * st[1]) ** 2)
+                if abs(theta_d) < self.max_pitch:
+                    st[1] += dt * look * e_v / (look * look + (e_v + k * st[1]) ** 2)
                 theta_d = theta_d + math.atan((e_v + k * st[1]) / look)
         else:
             st[0] += dt * self.gamma_h * look * e_h / math.sqrt(look * look + e_h * e_h)
             psi_d = psi_d - st[0] - math.atan(e_h / look)
             if position.shape[0] == 3:
-                st[1] += dt * self.gamma_v * look * e_v / math.sqrt(look * look + e_v * e_v)
+                if abs(theta_d) < self.max_pitch:
+                    st[1] += dt * self.gamma_v * look * e_v / math.sqrt(look * look + e_v * e_v)
                 theta_d = theta_d + st[1] + math.atan(e_v / look)
         return float(wrap_angle(psi_d)), float(theta_d)

@@ -109,7 +109,7 @@ class _Episode:
         tr = sc.tracker
         self.guide = PathGuidance(tr.guidance, tr.lookahead_m, dt=sc.dt_s * sc.control_every,
                                   kappa=tr.ilos_kappa, gamma_h=tr.alos_gamma_h,
-                                  gamma_v=tr.alos_gamma_v)
+                                  gamma_v=tr.alos_gamma_v, max_pitch=veh.max_pitch)
         self.route = [np.asarray(p, dtype=np.float64) for p in sc.route]
         self.accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m)
         self.wp = 0

@@ -29,7 +29,7 @@ from typing import Protocol
 
 from ..errors import PlannerError
 from ..vehicles.params import VehicleParams
-from .autopilot import AutopilotGains, AutopilotPlant, FinAutopilot
+from .autopilot import AutopilotGains, AutopilotPlant, FinAutopilot, FinController
 from .config import TrackerConfig
 from .mpc import MPCTracker
 from .rate import RateTracker, rate_law
@@ -38,6 +38,7 @@ __all__ = [
     "AutopilotGains",
     "AutopilotPlant",
     "FinAutopilot",
+    "FinController",
     "TrackerConfig",
     "Tracker",
     "RateTracker",

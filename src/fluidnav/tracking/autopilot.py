@@ -4,12 +4,15 @@ A hydrodynamic vehicle (Fossen's REMUS 100, :mod:`fluidnav.vehicles.remus100`) i
 by rate commands but by its fins and propeller. :class:`FinAutopilot` closes three loops every
 control period ``dt``:
 
-- heading, cascaded: the yaw-rate command ``r_d = sat(k_h wrap(psi_d - psi), r_max)`` (the
-  planner's turn-rate limit), then the rudder ``delta_r = sat(k_ff r_d + k_r (r_d - r) +
-  k_ri int(r_d - r), delta_max)``; ``delta_r > 0`` turns to starboard;
+- heading, cascaded: the yaw-rate command ``r_c = sat(k_h wrap(psi_d - psi), r_max)`` (the
+  planner's turn-rate limit), followed by ``r_d`` slewing at most ``r_max / T_yaw`` per
+  second (a heading command that jumps, as a planner's may from one cycle to the next, does
+  not throw the rudder from one stop to the other), then the rudder ``delta_r = sat(k_ff r_d +
+  k_r (r_d - r) + k_ri int(r_d - r), delta_max)``; ``delta_r > 0`` turns to starboard;
 - pitch, the PID of Fossen's ``depthHeadingAutopilot`` (PVS) without its depth loop (the line of
-  sight turns the depth error into the pitch command): ``delta_s = sat(k_p (theta - theta_d) +
-  k_d q + k_i int(theta - theta_d), delta_max)``, ``theta_d`` within the vehicle's pitch limit;
+  sight turns the depth error into the pitch command): ``delta_s = sat(k_p (theta - theta_r) +
+  k_d q + k_i int(theta - theta_r), delta_max)``, where the reference ``theta_r`` follows the
+  command ``theta_d`` (within the pitch limit) at most at the pitch-rate limit ``q_max``;
   ``delta_s > 0`` pitches the bow down;
 - speed: ``n = sat(n_ff(U_d) + k_u (U_d - U) + k_ui int(U_d - U), 0, n_max)`` with the
   feed-forward ``n_ff = U_d x rpm_per_mps`` (the model's own steady speed per rpm), ``U`` the
@@ -24,9 +27,11 @@ Examples
 >>> import math
 >>> plant = AutopilotPlant(max_rudder=math.radians(15), max_stern_plane=math.radians(15),
 ...                        max_rpm=1525.0, rpm_per_mps=597.0, speed_mps=2.5,
-...                        max_yaw_rate=math.radians(7), max_pitch=math.radians(20))
+...                        max_yaw_rate=math.radians(7), max_pitch=math.radians(20),
+...                        max_pitch_rate=math.radians(4), yaw_time_constant_s=1.0)
 >>> ap = FinAutopilot(AutopilotGains(), plant, dt=0.02)
->>> dr, ds, n = ap.step(0.0, 0.0, 0.0, 0.0, 2.5, math.radians(90.0), 0.0)
+>>> for _ in range(60):  # the yaw-rate reference slews up to the limit in 1 s
+...     dr, ds, n = ap.step(0.0, 0.0, 0.0, 0.0, 2.5, math.radians(90.0), 0.0)
 >>> round(math.degrees(dr), 1), round(ds, 6), round(n, 1)
 (15.0, 0.0, 1492.5)
 """
@@ -39,7 +44,7 @@ from typing import Any
 
 from ..errors import PlannerError
 
-__all__ = ["AutopilotGains", "AutopilotPlant", "FinAutopilot"]
+__all__ = ["AutopilotGains", "AutopilotPlant", "FinAutopilot", "FinController"]
 
 
 def _g(default: float, key: str, doc: str) -> Any:
@@ -91,6 +96,8 @@ class AutopilotPlant:
     speed_mps: float
     max_yaw_rate: float
     max_pitch: float
+    max_pitch_rate: float
+    yaw_time_constant_s: float
 
 
 def _sat(x: float, lim: float) -> float:
@@ -125,24 +132,33 @@ class FinAutopilot:
         self.reset()
 
     def reset(self) -> None:
-        """Empty the integrators."""
+        """Empty the integrators; the references start from the vehicle's state."""
         self._i_r = 0.0
         self._i_theta = 0.0
         self._i_u = 0.0
+        self._r_ref: float | None = None
+        self._theta_ref: float | None = None
 
     def step(self, psi: float, theta: float, r: float, q: float, speed: float, psi_d: float,
              theta_d: float) -> tuple[float, float, float]:
         """``(delta_r, delta_s, n)``: fin angles (rad) and propeller speed (rpm), within the
         plant's limits, for the next ``dt``."""
         g, pl, dt = self.gains, self.plant, self.dt
-        r_d = _sat(g.heading_gain * _wrap(psi_d - psi), pl.max_yaw_rate)
+        if self._r_ref is None or self._theta_ref is None:
+            self._r_ref, self._theta_ref = r, theta
+        r_c = _sat(g.heading_gain * _wrap(psi_d - psi), pl.max_yaw_rate)
+        r_d = self._r_ref + _sat(r_c - self._r_ref, pl.max_yaw_rate / pl.yaw_time_constant_s
+                                 * dt)
+        self._r_ref = r_d
         e_r = r_d - r
         rud = g.yaw_rate_feedforward * r_d + g.yaw_rate_gain * e_r
         rudder = _sat(rud + g.yaw_rate_integral * self._i_r, pl.max_rudder)
         if abs(rudder) < pl.max_rudder or e_r * rudder < 0.0:
             self._i_r += e_r * dt
         theta_c = _sat(theta_d, pl.max_pitch) if self.dims == 3 else 0.0
-        e_th = _wrap(theta - theta_c)
+        theta_r = self._theta_ref + _sat(theta_c - self._theta_ref, pl.max_pitch_rate * dt)
+        self._theta_ref = theta_r
+        e_th = _wrap(theta - theta_r)
         sp = g.pitch_gain * e_th + g.pitch_rate_gain * q
         stern = _sat(sp + g.pitch_integral * self._i_theta, pl.max_stern_plane)
         if abs(stern) < pl.max_stern_plane or e_th * stern < 0.0:
@@ -155,3 +171,23 @@ class FinAutopilot:
                 rpm <= 0.0 and e_u > 0.0):
             self._i_u += e_u * dt
         return rudder, stern, n
+
+
+class FinController:
+    """:class:`FinAutopilot` behind the vehicles' controller protocol: the desired heading
+    and pitch and the navigation in, ``(delta_r, delta_s, n)`` (rad, rad, rpm) out. The speed
+    fed back is that through the water (``|nav.velocity|``)."""
+
+    def __init__(self, autopilot: FinAutopilot) -> None:
+        self.autopilot = autopilot
+
+    def reset(self) -> None:
+        """Empty the autopilots' integrators."""
+        self.autopilot.reset()
+
+    def step(self, nav: Any, psi_d: float, theta_d: float,
+             command: Any) -> tuple[float, float, float]:
+        """Fin angles and rpm towards ``psi_d``, ``theta_d`` at the cruise speed."""
+        speed = math.sqrt(sum(float(v) * float(v) for v in nav.velocity))
+        return self.autopilot.step(nav.heading, nav.pitch, nav.yaw_rate, nav.pitch_rate, speed,
+                                   psi_d, theta_d)

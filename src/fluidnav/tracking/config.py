@@ -40,8 +40,8 @@ class TrackerConfig:
     max_rate_change: float = math.radians(5.0)  # per step, rad/s
     guidance: Literal["los", "ilos", "alos"] = "los"
     ilos_kappa: float = 1.0
-    alos_gamma_h: float = 0.002
-    alos_gamma_v: float = 0.002
+    alos_gamma_h: float = 0.02
+    alos_gamma_v: float = 0.02
     autopilot: AutopilotGains = field(default_factory=AutopilotGains)
 
 

@@ -28,23 +28,17 @@ commit; ``tests/reference/remus100_pvs.md`` gives each one's source line):
 Signs (checked against PVS's runs): ``delta_r > 0`` turns to starboard (``r > 0``);
 ``delta_s > 0`` (trailing edge down) pitches the bow down and the vehicle dives.
 
-Differences from PVS, on purpose:
-
-- integration: fixed-step RK4 (PVS: semi-implicit Euler) in one compiled kernel, sub-stepped
-  so that no step exceeds ``max_step_s`` (0.02 s) whatever the scenario's ``dt_s``;
-- attitude: a unit quaternion, not Euler angles, so nothing happens at +-90 deg of pitch: PVS's
-  ``Tzyx`` divides by ``cos(theta)`` and blows up there, this model loops through it (a full
-  stern plane makes the REMUS loop; ``tests/test_remus100.py`` runs it). The Euler angles
-  are read from the quaternion (at exactly +-90 deg heading and roll are not separable; the
-  navigation then reports roll 0);
-- the current is any NED vector (each step's, from the scenario's current field); its
-  horizontal part is turned into body axes by the heading alone, as PVS does (exact in level
-  flight), its vertical part enters the heave.
-
-PVS's own quirks are kept (``tests/reference/remus100_pvs.md``, caveat 6): 21 cross-flow strips
-of ``L/20``, the propeller's advance speed from the ground speed, the roll torque divided by
-10, the linear surge and sway damping vanishing with speed, the spurious lift at a relative
-surge just below zero (flow from astern is outside this lift model).
+Differences from PVS, on purpose: fixed-step RK4 (PVS: semi-implicit Euler) in one compiled
+kernel, sub-stepped so that no step exceeds ``max_step_s`` (0.02 s) whatever ``dt_s``; the
+attitude is a unit quaternion, so nothing happens at +-90 deg of pitch (PVS's ``Tzyx`` divides
+by ``cos(theta)`` there): a full stern plane drives the REMUS up to the vertical, where it
+corkscrews (``tests/test_remus100.py``); the Euler angles the navigation reports are read from
+the quaternion (near +-90 deg heading and roll swing round, the motion stays smooth); the
+current is a NED vector from the scenario's current field, its horizontal part turned into
+body axes by the heading alone as PVS does (exact in level flight), its vertical part in heave.
+PVS's quirks are kept (``remus100_pvs.md``, caveat 6): 21 cross-flow strips of ``L/20``, the
+propeller's advance speed from the ground speed, the roll torque / 10, linear surge and sway
+damping fading with speed, spurious lift when the water comes from astern.
 
 Examples
 --------
@@ -68,23 +62,22 @@ from numba import njit
 
 from ..errors import ScenarioError
 from ..geometry import FloatArray
-from ..tracking import AutopilotPlant, FinAutopilot, TrackerConfig
+from ..tracking import AutopilotPlant, FinAutopilot, FinController, TrackerConfig
 from .base import VEHICLES, Navigation, Poses
 from .params import VehicleParams
 
 __all__ = ["Remus100Params", "Remus100Vehicle", "remus100_rhs", "remus100_step"]
 
-_SRC = "PVS c717e07 remus100.py"
-
-
-def _p(default: Any, key: str, doc: str, *, degrees: bool = False, **bounds: Any) -> Any:
-    """A parameter field with its file key and unit (``keys.file_keys`` reads the metadata)."""
-    md: dict[str, Any] = {"file_key": key, "doc": doc, "degrees": degrees, **bounds}
+def _p(default: Any, key: str, doc: str, lo: float = 0.0, hi: float = 1e6, *,
+       degrees: bool = False, strict: bool = True) -> Any:
+    """A parameter field with its file key, unit and bounds (``keys.file_keys`` reads them)."""
+    md = {"file_key": key, "doc": doc, "degrees": degrees, "gt" if strict else "ge": lo,
+          "le": hi}
     return field(default=default, metadata=md)
 
 
-_POS = {"gt": 0, "le": 1e6}
-_FRACTION = {"ge": 0, "le": 1}
+_D = dict(lo=-100.0, hi=100.0, strict=False)  # a coordinate, m
+_N = dict(strict=False, hi=10.0)  # a dimensionless number >= 0
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -92,14 +85,14 @@ class Remus100Params(VehicleParams):
     """Fossen's REMUS 100 (PVS commit c717e07): the planner's limits and the model's physics.
 
     The planner-facing fields describe this vehicle (measured with this model, see the
-    README's vehicle section): ``speed_mps`` 2.5 (PVS's design speed; the model holds it at
-    about 1490 rpm and reaches 2.55 m/s at 1525 rpm), ``radius_m`` 0.8 (half the 1.6 m
-    length: the sphere that contains the hull), ``max_yaw_rate`` 7 deg/s (the full rudder
-    holds 7.77 deg/s at 2.5 m/s; 90 % of it leaves the heading autopilot authority),
-    ``max_pitch_rate`` 4 deg/s, ``max_pitch`` 20 deg, and the time constants of the yaw and
-    pitch rates behind their commands as the autopilots close them (1.0 and 1.5 s).
-    Every other field is a PVS parameter, SI units in code, the unit in the file key; a
-    ``None`` is derived as PVS derives it (the mass from the hull's displaced water...).
+    README): ``speed_mps`` 2.5 (PVS's design speed; the model holds it at 1493 rpm and reaches
+    2.554 m/s at 1525 rpm), ``radius_m`` 0.8 (half the 1.6 m length: the sphere that contains
+    the hull), ``max_yaw_rate`` 7 deg/s (the full rudder holds 7.77 deg/s at 2.5 m/s; 90 % of
+    it leaves the heading autopilot authority), ``max_pitch_rate`` 4 deg/s and ``max_pitch``
+    20 deg (what the pitch autopilot holds with a third of the stern plane), and the lags of
+    the yaw and pitch rates behind their commands as the autopilots close them (1.0, 1.5 s).
+    Every other field is a PVS parameter (``tests/reference/remus100_pvs.md`` gives each
+    one's source line), SI in code, its unit in its file key; ``None`` is derived as PVS does.
     """
 
     model: str = "remus100"
@@ -110,103 +103,79 @@ class Remus100Params(VehicleParams):
     max_pitch: float = math.radians(20.0)
     yaw_time_constant_s: float = 1.0
     pitch_time_constant_s: float = 1.5
-    # environment (PVS lines 83-84)
-    water_density: float = _p(1026.0, "water_density_kgpm3", "Sea-water density, kg/m^3.",
-                              **_POS)
-    gravity: float = _p(9.81, "gravity_mps2", "Acceleration of gravity, m/s^2.", **_POS)
-    # hull (lines 110-111, 138-142)
-    length: float = _p(1.6, "length_m", "Hull length L (a prolate spheroid), m.", **_POS)
-    diameter: float = _p(0.19, "diameter_m", "Hull diameter, m.", **_POS)
+    water_density: float = _p(1026.0, "water_density_kgpm3", "Sea-water density, kg/m^3.")
+    gravity: float = _p(9.81, "gravity_mps2", "Acceleration of gravity, m/s^2.")
+    length: float = _p(1.6, "length_m", "Hull length L (a prolate spheroid), m.")
+    diameter: float = _p(0.19, "diameter_m", "Hull diameter, m.")
     planform_fraction: float = _p(0.7, "planform_fraction", "Lift area S = this x L x "
-                                  "diameter (dimensionless).", gt=0, le=1)
-    cg: tuple[float, float, float] = _p((0.0, 0.0, 0.02), "cg_m", "Centre of gravity from "
-                                        "the hull centre CO, [x, y, z], m (z below).",
-                                        ge=-10, le=10)
-    cb: tuple[float, float, float] = _p((0.0, 0.0, 0.0), "cb_m", "Centre of buoyancy from "
-                                        "the hull centre CO, [x, y, z], m.", ge=-10, le=10)
-    # mass and inertia (lines 151-164)
-    mass: float | None = _p(None, "mass_kg", "Mass, kg (none: the spheroid's displaced "
-                            "water, 31.03 kg).", **_POS)
+                                  "diameter (dimensionless).", hi=1.0)
+    cg: tuple[float, float, float] = _p((0.0, 0.0, 0.02), "cg_m", "Centre of gravity from the "
+                                        "hull centre CO, [x, y, z], m (z down).", **_D)
+    cb: tuple[float, float, float] = _p((0.0, 0.0, 0.0), "cb_m", "Centre of buoyancy from the "
+                                        "hull centre CO, [x, y, z], m.", **_D)
+    mass: float | None = _p(None, "mass_kg", "Mass, kg (none: the hull's displaced water).")
     inertia: tuple[float, float, float] | None = _p(
-        None, "inertia_kgm2", "Moments of inertia [Ix, Iy, Iz] about the CG, kg m^2 (none: "
-        "the spheroid's, 2/5 m b^2 and 1/5 m (a^2 + b^2)).", **_POS)
-    buoyancy: float | None = _p(None, "buoyancy_n", "Buoyancy, N (none: the weight, neutral).",
-                                **_POS)
+        None, "inertia_kgm2", "[Ix, Iy, Iz] about the CG, kg m^2 (none: the spheroid's).")
+    buoyancy: float | None = _p(None, "buoyancy_n", "Buoyancy, N (none: the weight).")
     roll_added_inertia_ratio: float = _p(0.3, "roll_added_inertia_ratio", "Added inertia in "
-                                         "roll A44 = this x Ix (dimensionless).", ge=0, le=10)
-    # damping (lines 147-148, 203-208) and the hull's lift and cross-flow drag (gnc.py)
+                                         "roll A44 / Ix (dimensionless).", **_N)
     axial_drag_coefficient: float = _p(0.42, "axial_drag_coefficient", "Axial drag "
-                                       "coefficient on the frontal area (Allen et al. 2000; "
-                                       "dimensionless).", ge=0, le=10)
+                                       "coefficient on the frontal area (dimensionless).", **_N)
     oswald_efficiency: float = _p(0.7, "oswald_efficiency", "Oswald efficiency of the hull's "
-                                  "induced drag (dimensionless).", gt=0, le=1)
+                                  "induced drag (dimensionless).", hi=1.0)
     crossflow_drag_coefficient: float = _p(1.1977288343558283, "crossflow_drag_coefficient",
-                                           "2-D cross-flow drag coefficient (Hoerner's curve "
-                                           "at B/2T = 0.5, dimensionless).", ge=0, le=10)
-    crossflow_segments: int = _p(20, "crossflow_segments", "Cross-flow strips of L/n; PVS "
-                                 "sums n + 1 of them from -L/2 to L/2 (count).", ge=1, le=1000)
+                                           "2-D cross-flow drag coefficient (Hoerner at B/2T "
+                                           "= 0.5; dimensionless).", **_N)
+    crossflow_segments: int = _p(20, "crossflow_segments", "Cross-flow strips of L/n (PVS "
+                                 "sums n + 1 of them; count).", lo=1, hi=1000, strict=False)
     surge_time_constant_s: float = _p(20.0, "surge_time_constant_s", "Linear surge damping "
-                                      "time constant, s.", **_POS)
+                                      "time constant, s.")
     sway_time_constant_s: float = _p(20.0, "sway_time_constant_s", "Linear sway damping time "
-                                     "constant, s.", **_POS)
+                                     "constant, s.")
     heave_time_constant_s: float = _p(20.0, "heave_time_constant_s", "Linear heave damping "
-                                      "time constant, s.", **_POS)
-    roll_damping_ratio: float = _p(0.3, "roll_damping_ratio", "Relative damping in roll "
-                                   "(dimensionless).", ge=0, le=10)
-    pitch_damping_ratio: float = _p(0.8, "pitch_damping_ratio", "Relative damping in pitch "
-                                    "(dimensionless).", ge=0, le=10)
+                                      "time constant, s.")
+    roll_damping_ratio: float = _p(0.3, "roll_damping_ratio", "Relative damping in roll.", **_N)
+    pitch_damping_ratio: float = _p(0.8, "pitch_damping_ratio", "Relative damping in pitch.",
+                                    **_N)
     yaw_damping_time_constant_s: float = _p(1.0, "yaw_damping_time_constant_s", "Linear yaw "
-                                            "damping time constant, s.", **_POS)
-    # fins (lines 125-129, 190-200)
-    fin_area: float = _p(0.00665, "fin_area_m2", "Area of one fin, m^2 (rudder and stern "
-                         "planes are two fins each).", **_POS)
-    rudder_lift_slope: float = _p(0.5, "rudder_lift_slope_per_rad", "Rudder lift slope "
-                                  "CL_delta_r, 1/rad.", ge=0, le=100)
-    stern_lift_slope: float = _p(0.7, "stern_lift_slope_per_rad", "Stern-plane lift slope "
-                                 "CL_delta_s, 1/rad.", ge=0, le=100)
-    fin_x: float | None = _p(None, "fin_x_m", "x of the rudder and stern planes from the CO, "
-                             "m (none: -L/2).", ge=-100, le=100)
-    max_rudder: float = _p(math.radians(15.0), "max_rudder_deg", "Rudder limit, deg.",
-                           degrees=True, gt=0, le=90)
-    max_stern_plane: float = _p(math.radians(15.0), "max_stern_plane_deg", "Stern-plane "
-                                "limit, deg.", degrees=True, gt=0, le=90)
-    fin_time_constant_s: float = _p(0.1, "fin_time_constant_s", "Time constant of the fin "
-                                    "servos, s.", gt=0, le=100)
-    # propeller (lines 127-129, 285-307)
-    max_rpm: float = _p(1525.0, "max_rpm", "Propeller speed limit, rpm.", gt=0, le=1e5)
-    propeller_time_constant_s: float = _p(1.0, "propeller_time_constant_s", "Time constant "
-                                          "of the propeller speed, s.", gt=0, le=100)
-    propeller_diameter: float = _p(0.14, "propeller_diameter_m", "Propeller diameter, m.",
-                                   **_POS)
-    thrust_deduction: float = _p(0.1, "thrust_deduction", "Thrust deduction number t "
-                                 "(dimensionless).", **_FRACTION)
-    advance_factor: float = _p(0.944, "advance_factor", "Advance speed Va = this x the ground "
-                               "speed (1 - wake fraction; dimensionless).", **_FRACTION)
-    advance_ratio_max: float = _p(0.6632, "advance_ratio_max", "Advance ratio Ja of the "
-                                  "linearised thrust and torque curves' end (dimensionless).",
-                                  gt=0, le=10)
-    kt_0: float = _p(0.4566, "kt_0", "Thrust coefficient at Ja = 0 (dimensionless).",
-                     ge=0, le=10)
-    kq_0: float = _p(0.07, "kq_0", "Torque coefficient at Ja = 0 (dimensionless).", ge=0, le=10)
-    kt_max: float = _p(0.1798, "kt_max", "Thrust coefficient at Ja_max (dimensionless).",
-                       ge=0, le=10)
-    kq_max: float = _p(0.0312, "kq_max", "Torque coefficient at Ja_max (dimensionless).",
-                       ge=0, le=10)
+                                            "damping time constant, s.")
+    fin_area: float = _p(0.00665, "fin_area_m2", "Area of one fin (two per rudder, two per "
+                         "stern plane), m^2.")
+    rudder_lift_slope: float = _p(0.5, "rudder_lift_slope_per_rad", "Rudder lift slope, 1/rad.",
+                                  hi=100.0, strict=False)
+    stern_lift_slope: float = _p(0.7, "stern_lift_slope_per_rad", "Stern-plane lift slope, "
+                                 "1/rad.", hi=100.0, strict=False)
+    fin_x: float | None = _p(None, "fin_x_m", "x of the fins from the CO, m (none: -L/2).", **_D)
+    max_rudder: float = _p(math.radians(15.0), "max_rudder_deg", "Rudder limit, deg.", hi=90.0,
+                           degrees=True)
+    max_stern_plane: float = _p(math.radians(15.0), "max_stern_plane_deg", "Stern-plane limit, "
+                                "deg.", hi=90.0, degrees=True)
+    fin_time_constant_s: float = _p(0.1, "fin_time_constant_s", "Fin servo time constant, s.",
+                                    hi=100.0)
+    max_rpm: float = _p(1525.0, "max_rpm", "Propeller speed limit, rpm.")
+    propeller_time_constant_s: float = _p(1.0, "propeller_time_constant_s", "Propeller time "
+                                          "constant, s.", hi=100.0)
+    propeller_diameter: float = _p(0.14, "propeller_diameter_m", "Propeller diameter, m.")
+    thrust_deduction: float = _p(0.1, "thrust_deduction", "Thrust deduction number t.", hi=1.0,
+                                 strict=False)
+    advance_factor: float = _p(0.944, "advance_factor", "Advance speed / ground speed (1 - "
+                               "wake fraction).", hi=1.0)
+    advance_ratio_max: float = _p(0.6632, "advance_ratio_max", "Advance ratio at the end of "
+                                  "the linearised KT, KQ curves.", hi=10.0)
+    kt_0: float = _p(0.4566, "kt_0", "Thrust coefficient at Ja = 0.", **_N)
+    kq_0: float = _p(0.07, "kq_0", "Torque coefficient at Ja = 0.", **_N)
+    kt_max: float = _p(0.1798, "kt_max", "Thrust coefficient at advance_ratio_max.", **_N)
+    kq_max: float = _p(0.0312, "kq_max", "Torque coefficient at advance_ratio_max.", **_N)
     roll_torque_factor: float = _p(0.1, "roll_torque_factor", "Share of the propeller torque "
-                                   "that rolls the hull (PVS: 1/10, 'to match experiments'; "
-                                   "dimensionless).", ge=0, le=1)
-    # integration (not PVS)
-    max_step_s: float = _p(0.02, "max_step_s", "Longest RK4 step, s: a step of dt_s is cut "
-                           "into ceil(dt_s / this) equal ones.", gt=0, le=1)
+                                   "that rolls the hull (PVS: 1/10).", hi=1.0, strict=False)
+    max_step_s: float = _p(0.02, "max_step_s", "Longest RK4 step, s: dt_s is cut into "
+                           "ceil(dt_s / this) equal steps (not PVS).", hi=0.1)
 
     def __post_init__(self) -> None:
         VehicleParams.__post_init__(self)
         if not self.diameter < self.length:
             raise ScenarioError(f"vehicle.diameter_m: must be < length_m ({self.length}), got "
                                 f"{self.diameter}")
-        if self.max_step_s > 0.1:
-            raise ScenarioError(f"vehicle.max_step_s: must be <= 0.1 (RK4 against the 0.1 s "
-                                f"fins), got {self.max_step_s}")
 
 
 # -- the constants of the equations ------------------------------------------------------------
@@ -311,37 +280,27 @@ def remus100_rhs(
     """
     qw, qx, qy, qz = s[3], s[4], s[5], s[6]
     # rotation body -> NED
-    r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-    r01 = 2.0 * (qx * qy - qw * qz)
-    r02 = 2.0 * (qx * qz + qw * qy)
-    r10 = 2.0 * (qx * qy + qw * qz)
-    r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-    r12 = 2.0 * (qy * qz - qw * qx)
-    r20 = 2.0 * (qx * qz - qw * qy)
-    r21 = 2.0 * (qy * qz + qw * qx)
-    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    r00, r01, r02 = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qw * qz), 2.0 * (
+        qx * qz + qw * qy)
+    r10, r11, r12 = 2.0 * (qx * qy + qw * qz), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (
+        qy * qz - qw * qx)
+    r20, r21, r22 = 2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (
+        qx * qx + qy * qy)
     psi = math.atan2(r10, r00)
     nu = s[7:13]
     # the current in body axes (heading only, as PVS) and its derivative
     cp, sp = math.cos(psi), math.sin(psi)
-    u_c = s[16] * cp + s[17] * sp
-    v_c = -s[16] * sp + s[17] * cp
+    u_c, v_c = s[16] * cp + s[17] * sp, -s[16] * sp + s[17] * cp
     nur, dl, g, tau, cn = work[0], work[1], work[2], work[3], work[4]
-    for i in range(6):
+    for i in range(3, 6):
         nur[i] = nu[i]
-    nur[0] -= u_c
-    nur[1] -= v_c
-    nur[2] -= s[18]
+    nur[0], nur[1], nur[2] = nu[0] - u_c, nu[1] - v_c, nu[2] - s[18]
     alpha = math.atan2(nur[2], nur[0])
     speed = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
     u_r = math.sqrt(nur[0] * nur[0] + nur[1] * nur[1] + nur[2] * nur[2])
-    dr = _sat(s[13], c[K_DMAXR])
-    ds = _sat(s[14], c[K_DMAXS])
-    n = _sat(s[15], c[K_NMAX])
+    dr, ds, n = _sat(s[13], c[K_DMAXR]), _sat(s[14], c[K_DMAXS]), _sat(s[15], c[K_NMAX])
     # propeller (linearised KT, KQ in the advance ratio)
-    rho = c[K_RHO]
-    dp = c[K_DPROP]
-    n_rps = n / 60.0
+    rho, dp, n_rps = c[K_RHO], c[K_DPROP], n / 60.0
     if n_rps > 0.0:
         va = c[K_WAKE] * speed
         x_prop = rho * dp**4 * (c[K_KT0] * abs(n_rps) * n_rps
@@ -365,12 +324,7 @@ def remus100_rhs(
         b2 += mrb[5, j] * nur[j]
     ca0, ca1, ca2 = ma[0] * ur, ma[1] * vr, ma[2] * wr
     cb0, cb1, cb2 = ma[3] * pr, ma[4] * qr, ma[5] * rr
-    a0 += ca0
-    a1 += ca1
-    a2 += ca2
-    b0 += cb0
-    b1 += cb1
-    b2 += cb2
+    a0, a1, a2, b0, b1, b2 = a0 + ca0, a1 + ca1, a2 + ca2, b0 + cb0, b1 + cb1, b2 + cb2
     cn[0] = qr * a2 - rr * a1 - (ca2 * qr - ca1 * rr)
     cn[1] = rr * a0 - pr * a2 - ca0 * rr
     cn[2] = pr * a1 - qr * a0 + ca0 * qr
@@ -380,23 +334,17 @@ def remus100_rhs(
     for i in range(6):
         dl[i] = c[K_DLIN + i]
     fade = math.exp(-3.0 * u_r)
-    dl[0] *= fade
-    dl[1] *= fade
+    dl[0], dl[1] = dl[0] * fade, dl[1] * fade
     # lift and drag of the hull as a wing of span = diameter (Beard and McLain)
-    span = c[K_DIAM]
-    area = c[K_S]
+    span, area = c[K_DIAM], c[K_S]
     ar = span * span / area
     cl = math.pi * ar / (1.0 + math.sqrt(1.0 + (ar / 2.0) ** 2)) * alpha
     cd = c[K_CD0] + cl * cl / (math.pi * c[K_E] * ar)
     f_drag = 0.5 * rho * u_r * u_r * area * cd
     f_lift = 0.5 * rho * u_r * u_r * area * cl
     # cross-flow drag, strip theory (PVS: n + 1 strips of L / n from -L/2)
-    length = c[K_L]
-    nseg = int(c[K_NSEG])
-    dx = length / nseg
-    y_h = 0.0
-    n_h = 0.0
-    x_l = -length / 2.0
+    length, nseg = c[K_L], int(c[K_NSEG])
+    dx, x_l, y_h, n_h = length / nseg, -length / 2.0, 0.0, 0.0
     kcf = 0.5 * rho * c[K_DIAM] * c[K_CD2D]
     for _ in range(nseg + 1):
         vv = nur[1] + x_l * nur[5]
@@ -410,25 +358,16 @@ def remus100_rhs(
     ax = c[K_CG] * wgt - c[K_CB] * byc
     ay = c[K_CG + 1] * wgt - c[K_CB + 1] * byc
     az = c[K_CG + 2] * wgt - c[K_CB + 2] * byc
-    g[0] = -(wgt - byc) * kx
-    g[1] = -(wgt - byc) * ky
-    g[2] = -(wgt - byc) * kz
-    g[3] = -(ay * kz - az * ky)
-    g[4] = -(az * kx - ax * kz)
-    g[5] = -(ax * ky - ay * kx)
+    g[0], g[1], g[2] = -(wgt - byc) * kx, -(wgt - byc) * ky, -(wgt - byc) * kz
+    g[3], g[4], g[5] = -(ay * kz - az * ky), -(az * kx - ax * kz), -(ax * ky - ay * kx)
     # fins
     u_rh2 = nur[0] * nur[0] + nur[1] * nur[1]
     u_rv2 = nur[0] * nur[0] + nur[2] * nur[2]
-    kr = 0.5 * rho * c[K_AR] * c[K_CLR]
-    ks = 0.5 * rho * c[K_AR] * c[K_CLS]
-    y_r = -kr * u_rh2 * dr
-    z_s = -ks * u_rv2 * ds
+    kr, ks = 0.5 * rho * c[K_AR] * c[K_CLR], 0.5 * rho * c[K_AR] * c[K_CLS]
+    y_r, z_s = -kr * u_rh2 * dr, -ks * u_rv2 * ds
     tau[0] = (1.0 - c[K_TPROP]) * x_prop - kr * u_rh2 * dr * dr - ks * u_rv2 * ds * ds
-    tau[1] = y_r
-    tau[2] = z_s
-    tau[3] = k_prop * c[K_ROLLK]
-    tau[4] = -c[K_XF] * z_s
-    tau[5] = c[K_XF] * y_r
+    tau[1], tau[2], tau[3] = y_r, z_s, k_prop * c[K_ROLLK]
+    tau[4], tau[5] = -c[K_XF] * z_s, c[K_XF] * y_r
     tau[0] += math.cos(alpha) * (-f_drag) - math.sin(alpha) * (-f_lift)
     tau[2] += math.sin(alpha) * (-f_drag) + math.cos(alpha) * (-f_lift)
     tau[1] += y_h
@@ -443,8 +382,7 @@ def remus100_rhs(
     out[7] += nu[5] * v_c
     out[8] -= nu[5] * u_c
     # actuators: first-order lags of the saturated states
-    out[13] = (cmd[0] - dr) / c[K_TDELTA]
-    out[14] = (cmd[1] - ds) / c[K_TDELTA]
+    out[13], out[14] = (cmd[0] - dr) / c[K_TDELTA], (cmd[1] - ds) / c[K_TDELTA]
     out[15] = (cmd[2] - n) / c[K_TN]
     # kinematics: position rate R nu, quaternion rate q * (0, omega) / 2
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
@@ -455,9 +393,7 @@ def remus100_rhs(
     out[4] = 0.5 * (qw * p + qy * r - qz * q)
     out[5] = 0.5 * (qw * q + qz * p - qx * r)
     out[6] = 0.5 * (qw * r + qx * q - qy * p)
-    out[16] = 0.0
-    out[17] = 0.0
-    out[18] = 0.0
+    out[16], out[17], out[18] = 0.0, 0.0, 0.0
 
 
 @njit(cache=True)
@@ -545,11 +481,9 @@ def euler_from_quaternion(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatA
 def rotation(q: FloatArray) -> FloatArray:
     """Rotation matrix body -> NED of the unit quaternion ``q`` (4,)."""
     w, x, y, z = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
 def steady_rpm(p: Remus100Params, speed: float) -> float:
@@ -562,28 +496,8 @@ def steady_rpm(p: Remus100Params, speed: float) -> float:
     u = float(speed)
     drag = 0.5 * c[K_RHO] * u * u * c[K_S] * c[K_CD0] + c[K_DLIN] * math.exp(-3.0 * u) * u
     k = (1.0 - c[K_TPROP]) * c[K_RHO] * c[K_DPROP] ** 4
-    a2 = k * c[K_KT0]
-    a1 = k * (c[K_KTM] - c[K_KT0]) / c[K_JMAX] * (c[K_WAKE] * u / c[K_DPROP])
-    n_rps = (-a1 + math.sqrt(a1 * a1 + 4.0 * a2 * drag)) / (2.0 * a2)
-    return 60.0 * n_rps
-
-
-class FinController:
-    """The REMUS 100's controller: :class:`~fluidnav.tracking.FinAutopilot` behind the
-    controller protocol; the command is ``(delta_r, delta_s, n)`` in rad, rad, rpm."""
-
-    def __init__(self, autopilot: FinAutopilot) -> None:
-        self.autopilot = autopilot
-
-    def reset(self) -> None:
-        """Empty the autopilots' integrators."""
-        self.autopilot.reset()
-
-    def step(self, nav: Navigation, psi_d: float, theta_d: float,
-             command: Any) -> tuple[float, float, float]:
-        """Fin angles and rpm towards ``psi_d``, ``theta_d`` at the cruise speed."""
-        return self.autopilot.step(nav.heading, nav.pitch, nav.yaw_rate, nav.pitch_rate,
-                                   float(np.linalg.norm(nav.velocity)), psi_d, theta_d)
+    a2, a1 = k * c[K_KT0], k * (c[K_KTM] - c[K_KT0]) / c[K_JMAX] * (c[K_WAKE] * u / c[K_DPROP])
+    return 60.0 * (-a1 + math.sqrt(a1 * a1 + 4.0 * a2 * drag)) / (2.0 * a2)
 
 
 @VEHICLES.register("remus100")
@@ -655,6 +569,7 @@ class Remus100Vehicle:
             max_rudder=p.max_rudder, max_stern_plane=p.max_stern_plane, max_rpm=p.max_rpm,
             rpm_per_mps=self.rpm_cruise / p.speed_mps, speed_mps=p.speed_mps,
             max_yaw_rate=p.max_yaw_rate, max_pitch=p.max_pitch,
+            max_pitch_rate=p.max_pitch_rate, yaw_time_constant_s=p.yaw_time_constant_s,
         )
         return FinController(FinAutopilot(tracker.autopilot, plant, dt, dims=self.dims))
 

@@ -4,8 +4,9 @@ This is the picture of the paper's figures 5 to 7: the field ``ubar`` the planne
 (SPEC 3), evaluated with the scenario's planner parameters around the planning envelopes (the
 obstacles grown by the vehicle's radius plus the safety margin) that exist at ``time_s``,
 moved to where they are then. In a plane through a 3-D scene the streamlines follow the
-in-plane components of the 3-D flow. Each obstacle's true envelope (``Gamma = 1``) is drawn
-solid and filled, its planning envelope dashed.
+in-plane components of the 3-D flow. The ocean current, when the scenario has one, is drawn
+over it as arrows (its in-plane components at ``time_s``). Each obstacle's true envelope
+(``Gamma = 1``) is drawn solid and filled, its planning envelope dashed.
 
 Planes: ``z=<m>`` (horizontal, at that depth: east right, north up), ``x=<m>`` (vertical, at
 that north: east right, depth down), ``y=<m>`` (vertical, at that east: north right, depth
@@ -27,6 +28,7 @@ from ..errors import ScenarioError
 from ..flow import ubar
 from ..geometry import FloatArray
 from ..obstacles import ObstacleSet
+from .currents import draw_current
 from .shapes import envelope_extent, obstacle_centers, obstacle_names
 from .style import MOVING_COLOR, OBSTACLE_COLOR, _agg
 
@@ -216,7 +218,8 @@ def plot_field(
     matplotlib.axes.Axes
         The axes; its collections hold the streamlines (gid ``streamlines``) and one contour
         set per obstacle cut by the plane for the true envelope (gid ``envelope``, plus its
-        fill) and for the planning envelope (gid ``planning-envelope``, dashed).
+        fill) and for the planning envelope (gid ``planning-envelope``, dashed); the current's
+        arrows are the Quiver of gid ``current``.
     """
     grid = field_grid(scenario, plane, time_s=time_s, resolution=resolution)
     pl: Plane = grid["plane"]
@@ -271,6 +274,8 @@ def plot_field(
             head = tail + unit * max(10.0 * vmag, 0.04 * float(h[-1] - h[0]))
             ax.annotate("", xy=tuple(head), xytext=tuple(tail), zorder=6,
                         arrowprops={"arrowstyle": "-|>", "color": "#d62728", "lw": 1.8})
+    draw_current(ax, scenario, ih, iv, (h[0], v[0]), (h[-1], v[-1]), {pl.axis: pl.value},
+                 t=float(time_s))
     if scenario.dims == 3 and iv == 2 and v[0] < 0.0 < v[-1]:
         ax.axhline(0.0, color="#1f77b4", lw=1.0, alpha=0.7, zorder=1)
     _mark(ax, scenario, pl)

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..geometry import FloatArray
 from ..obstacles import Obstacle
+from .currents import CURRENT_COLOR, draw_current
 from .shapes import (
     _grow_distance,
     _heading_deg,
@@ -232,7 +233,8 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
     """The plan view: east to the right, north up, equal scales.
 
     Obstacle outlines (moving ones at their closest approach, their tracks dotted, the planning
-    envelopes dashed), the path coloured by mode, start, goal and waypoints.
+    envelopes dashed), the path coloured by mode, start, goal and waypoints, and the ocean
+    current (arrows at the start depth, t = 0) when the scenario has one.
 
     Parameters
     ----------
@@ -247,7 +249,7 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
     -------
     dict
         ``obstacles`` (list of Polygon), ``path`` (LineCollection), ``tracks`` (list of Line2D),
-        ``markers`` (list of artists).
+        ``markers`` (list of artists), ``current`` (Quiver or None).
     """
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
@@ -288,6 +290,8 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
         w = np.asarray(sc.waypoints)
         markers.append(ax.plot(w[:, 1], w[:, 0], "D", color="w", mec="k", ms=5, zorder=6)[0])
     lo, hi = _scene_box(result, times)
+    arrows = draw_current(ax, sc, 1, 0, (lo[1], lo[0]), (hi[1], hi[0]),
+                          {2: float(sc.start[2]) if sc.dims == 3 else 0.0})
     ax.update_datalim([(lo[1], lo[0]), (hi[1], hi[0])])
     ax.margins(0.04)
     ax.autoscale_view()
@@ -307,8 +311,12 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
         if tracks:
             handles.append(Line2D([], [], color=MOVING_COLOR, ls=":", lw=1.2,
                                   label="moving obstacle track"))
+        if arrows is not None:
+            handles.append(Line2D([], [], color=CURRENT_COLOR, marker=">", lw=1.0,
+                                  label="current at the start depth"))
         ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
-    return {"obstacles": patches, "path": path, "tracks": tracks, "markers": markers}
+    return {"obstacles": patches, "path": path, "tracks": tracks, "markers": markers,
+            "current": arrows}
 
 
 # -- the depth profile ----------------------------------------------------------------------

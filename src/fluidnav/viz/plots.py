@@ -24,6 +24,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .actuators import has_actuators, plot_actuators
 from .panels import (
     draw_obstacles_3d,
     draw_obstacles_plan,
@@ -84,7 +85,9 @@ def plot_episode(result: EpisodeResult, *, fig: Any = None) -> Any:
 
     3-D runs: a 3-D view, a plan view, a depth profile and five time series (heading, pitch, yaw
     rate, pitch rate, clearance). 2-D runs: a plan view and three time series (heading, yaw
-    rate, clearance). The title carries the scenario's name and the run's status.
+    rate, clearance). A vehicle that records its fins and propeller (REMUS 100) adds two
+    panels: fin angles and rpm against their limits. The title carries the scenario's name and
+    the run's status.
 
     Parameters
     ----------
@@ -99,30 +102,36 @@ def plot_episode(result: EpisodeResult, *, fig: Any = None) -> Any:
     from matplotlib.figure import Figure
 
     three = result.dims == 3
+    act = 2 if has_actuators(result) else 0
     if fig is None:
-        fig = Figure(figsize=(17.0, 10.0) if three else (14.0, 7.5))
+        fig = Figure(figsize=(17.0, 10.0 + 1.6 * act) if three else (14.0, 7.5 + 1.6 * act))
     times = closest_approach_times(result)
+    n_ts = 5 if three else 3
     if three:
         outer = fig.add_gridspec(1, 2, width_ratios=[2.15, 0.85], left=0.045, right=0.985,
                                  bottom=0.06, top=0.9, wspace=0.12)
         geo = outer[0].subgridspec(2, 2, height_ratios=[3.0, 1.25], hspace=0.22, wspace=0.16)
-        right = outer[1].subgridspec(5, 1, hspace=0.12)
+        right = outer[1].subgridspec(n_ts + act, 1, hspace=0.12)
         ax3 = fig.add_subplot(geo[0, 0], projection="3d")
         axp = fig.add_subplot(geo[0, 1])
         axd = fig.add_subplot(geo[1, :])
         ts0 = fig.add_subplot(right[0])
-        ts = [ts0] + [fig.add_subplot(right[i], sharex=ts0) for i in range(1, 5)]
+        ts = [ts0] + [fig.add_subplot(right[i], sharex=ts0) for i in range(1, n_ts + act)]
         plot_3d(ax3, result, times=times)
         plot_plan(axp, result, times=times)
         plot_depth(axd, result)
     else:
-        gs = fig.add_gridspec(3, 2, width_ratios=[1.25, 1.0], left=0.06, right=0.985,
+        gs = fig.add_gridspec(n_ts + act, 2, width_ratios=[1.25, 1.0], left=0.06, right=0.985,
                               bottom=0.08, top=0.88, wspace=0.2, hspace=0.12)
         axp = fig.add_subplot(gs[:, 0])
         ts0 = fig.add_subplot(gs[0, 1])
-        ts = [ts0] + [fig.add_subplot(gs[i, 1], sharex=ts0) for i in range(1, 3)]
+        ts = [ts0] + [fig.add_subplot(gs[i, 1], sharex=ts0) for i in range(1, n_ts + act)]
         plot_plan(axp, result, times=times)
-    plot_timeseries(ts, result)
+    plot_timeseries(ts[:n_ts], result)
+    if act:
+        ts[n_ts - 1].set_xlabel("")
+        ts[n_ts - 1].tick_params(labelbottom=False)
+        plot_actuators(ts[n_ts:], result)
     ts[0].set_title("evade intervals shaded; vehicle limits dashed" if evade_intervals(result)
                     else "no evasion; vehicle limits dashed", fontsize=9)
     fig.suptitle(_title(result), fontsize=14, fontweight="bold", y=0.985)
