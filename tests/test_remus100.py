@@ -258,3 +258,50 @@ def test_pitch_autopilot_holds_a_pitch_command() -> None:
     states, _ = _closed_loop(0.0, math.radians(40.0), 30.0)  # beyond max_pitch: held at it
     _, theta, _ = _euler(states)
     assert np.degrees(theta[-100:]).max() == pytest.approx(20.0, abs=0.5)
+
+
+# -- every built-in with the REMUS 100 ---------------------------------------------------------
+
+
+def _with_remus(name: str, **over: object) -> object:
+    from fluidnav.scenarios.load import builtin_text, parse_text, scenario_from_data
+
+    data = parse_text(builtin_text(name))
+    data["vehicle"] = {"model": "remus100"}
+    data.update(over)
+    return scenario_from_data(data).scenario
+
+
+def _builtins() -> list[str]:
+    from fluidnav.scenarios.load import builtin_names
+
+    return builtin_names()
+
+
+@pytest.mark.parametrize("name", _builtins())
+def test_every_builtin_is_reached_by_the_remus100(name: str) -> None:
+    """``vehicle: {model: remus100}`` in each built-in (its own dt_s; the model sub-steps):
+    the goal is reached, never nearer than 0 m, the fins and rpm within their limits."""
+    from fluidnav.metrics import episode_metrics
+    from fluidnav.sim.episode import run_episode
+
+    res = run_episode(_with_remus(name))  # type: ignore[arg-type]
+    m = episode_metrics(res)
+    assert res.status == "reached", (name, res.status, m["time_s"])
+    assert m["min_clearance_m"] is None or m["min_clearance_m"] > 0.0
+    assert np.abs(res.extra["delta_r_deg"]).max() <= 15.0 + 1e-9
+    assert np.abs(res.extra["delta_s_deg"]).max() <= 15.0 + 1e-9
+    assert 0.0 <= res.extra["rpm"].min() and res.extra["rpm"].max() <= 1525.0 + 1e-9
+
+
+def test_rates_of_their_own() -> None:
+    """dt 0.02 s, planner at 10 Hz, autopilots at 50 Hz: the planner runs every fifth step."""
+    from fluidnav.sim.episode import run_episode
+
+    sc = _with_remus("sphere", dt_s=0.02, dt_plan_s=0.1, dt_control_s=0.02)
+    assert (sc.plan_every, sc.control_every) == (5, 1)  # type: ignore[attr-defined]
+    res = run_episode(sc)  # type: ignore[arg-type]
+    assert res.status == "reached"
+    planned = np.flatnonzero(np.isfinite(res.planning_s))
+    assert set(np.diff(planned)) == {5}
+    assert res.t[1] == pytest.approx(0.02)

@@ -366,7 +366,7 @@ def _plain_type(hint: Any, fk: FileKey) -> Any:
     if hint is bool:
         return bool
     if hint is str:
-        return Ident
+        return Annotated[str, Field(**fk.constraints)] if fk.constraints else Ident
     if origin is Literal:
         return hint
     if hint is float:
@@ -462,12 +462,18 @@ def section_kwargs(cls: type, model: BaseModel, where: str,
                 v = tuple(math.radians(x) for x in v)
             else:
                 v = math.radians(v)
-        elif isinstance(v, list) and typing.get_origin(hints[fname]) is tuple:
-            v = tuple(v)
+        elif isinstance(v, list) and typing.get_origin(hints[fname]) in (tuple, Union,
+                                                                         types.UnionType):
+            v = _tuples(v)
         elif isinstance(v, BaseModel) and nested is not None:
             v = nested(fname, v)
         kwargs[fname] = v
     return kwargs
+
+
+def _tuples(v: Any) -> Any:
+    """Lists (of lists) from a file as the tuples (of tuples) a frozen dataclass holds."""
+    return tuple(_tuples(x) for x in v) if isinstance(v, list) else v
 
 
 def build(cls: type, kwargs: dict[str, Any], where: str) -> Any:

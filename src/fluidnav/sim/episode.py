@@ -111,7 +111,9 @@ class _Episode:
                                   kappa=tr.ilos_kappa, gamma_h=tr.alos_gamma_h,
                                   gamma_v=tr.alos_gamma_v, max_pitch=veh.max_pitch)
         self.route = [np.asarray(p, dtype=np.float64) for p in sc.route]
-        self.accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m)
+        # a waypoint is passed within the look-ahead, or half the tightest turning radius for
+        # a vehicle that turns wider (REMUS 100: 10 m; closer, it would circle the waypoint)
+        self.accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m, 0.5 * veh.turn_radius_m)
         self.wp = 0
         self.current = make_current(sc.current if sc.current is not None else sc.current_mps,
                                     sc.dims)
