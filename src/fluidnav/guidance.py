@@ -295,7 +295,7 @@ class TurnCommitment:
 
     def heading(self, psi: float, psi_d: float) -> float:
         """The desired heading to hand the tracker (rad)."""
-        err = float(wrap_angle(psi_d - psi))
+        err = math.pi - (math.pi - (psi_d - psi)) % (2.0 * math.pi)  # wrap_angle, floats
         if abs(err) <= self.threshold:
             self._side = 0.0
             return psi_d
@@ -303,7 +303,8 @@ class TurnCommitment:
             self._side = 1.0 if err > 0.0 else -1.0
             return psi_d
         if err * self._side < 0.0:  # the shorter way flipped: keep turning the same way
-            return float(wrap_angle(psi + self._side * self.threshold))
+            a = psi + self._side * self.threshold
+            return math.pi - (math.pi - a) % (2.0 * math.pi)
         return psi_d
 
 
@@ -392,73 +393,88 @@ class PathGuidance:
 
     def reset(self) -> None:
         """Forget the drift and the integral or adaptive states."""
-        self._drift: FloatArray | None = None
-        self._prev: FloatArray | None = None
-        self._dir: FloatArray | None = None
+        self._mem = np.zeros(10)  # [has a previous step, position (3), direction (3), drift (3)]
         self.states = np.zeros(2)  # ILOS: y, z integrals (m); ALOS: beta_hat, alpha_hat (rad)
         self.cross_track = np.zeros(2)  # e_h, e_v (m)
-
-    def _errors(self, position: FloatArray, direction: FloatArray,
-                end: bool) -> tuple[float, float]:
-        """``(e_h, e_v)``: the kept drift across ``direction`` (unit), read in its frame;
-        ``end``: the path ends within the look-ahead (a goal or waypoint)."""
-        d = direction.shape[0]
-        unit = direction / max(float(np.linalg.norm(direction)), 1e-12)
-        if self._drift is None or self._prev is None or self._dir is None:
-            self._drift = np.zeros(d)
-        else:
-            dp = position - self._prev
-            along = float(dp @ self._dir)
-            turn = math.acos(max(-1.0, min(1.0, float(unit @ self._dir))))
-            # only a straight leg has a standing cross-track error: a command that turns (the
-            # flow bending round an obstacle), or a course more than 45 deg off it (the vehicle
-            # turning onto it), is no drift, and what was learnt fades (in 5 s)
-            if not end and turn <= _STRAIGHT * self.dt and along > _COS_TURN * float(
-                    np.linalg.norm(dp)):
-                self._drift = self._drift + dp - along * self._dir
-            else:
-                fade = math.exp(-self.dt / _FADE_S)
-                self._drift = self._drift * fade
-                self.states *= fade
-        self._drift = self._drift - float(self._drift @ unit) * unit
-        if d == 3 and abs(unit[2]) > math.sin(self.max_pitch):
-            self._drift[2] = 0.0  # a climb the vehicle cannot fly is no drift
-        self._prev, self._dir = position.copy(), unit
-        chi = math.atan2(unit[1], unit[0])
-        e_h = -self._drift[0] * math.sin(chi) + self._drift[1] * math.cos(chi)
-        e_v = 0.0
-        if d == 3:
-            th = math.atan2(-unit[2], math.hypot(unit[0], unit[1]))
-            e_v = float(self._drift @ np.array([math.sin(th) * math.cos(chi),
-                                                math.sin(th) * math.sin(chi), math.cos(th)]))
-        self.cross_track[:] = (e_h, e_v)
-        return float(e_h), e_v
 
     def angles(self, position: FloatArray, target: FloatArray, psi_t: float, theta_t: float,
                direction: FloatArray) -> tuple[float, float]:
         """Desired heading and pitch (rad) towards the path through ``target`` with angles
         ``psi_t``, ``theta_t``; ``direction`` is the commanded direction of travel (unit)."""
         look = self.delta
-        psi_d, theta_d = los_angles_fast(position, target, psi_t, theta_t, look, look)
         if self.kind == "los":
-            return psi_d, theta_d
-        pos = np.asarray(position, dtype=np.float64)
-        end = float(np.linalg.norm(np.asarray(target, dtype=np.float64) - pos)) < 0.99 * look
-        e_h, e_v = self._errors(pos, np.asarray(direction, dtype=np.float64), end)
-        dt, st = self.dt, self.states
-        if self.kind == "ilos":
-            k = self.kappa
-            st[0] += dt * look * e_h / (look * look + (e_h + k * st[0]) ** 2)
-            psi_d = psi_d - math.atan((e_h + k * st[0]) / look)
-            if position.shape[0] == 3:
-                if abs(theta_d) < self.max_pitch:
-                    st[1] += dt * look * e_v / (look * look + (e_v + k * st[1]) ** 2)
-                theta_d = theta_d + math.atan((e_v + k * st[1]) / look)
+            return los_angles_fast(position, target, psi_t, theta_t, look, look)
+        return _path_step(
+            self.kind == "ilos", position, target, psi_t, theta_t, direction, self._mem,
+            self.states, self.cross_track, look, self.dt, self.kappa, self.gamma_h,
+            self.gamma_v, self.max_pitch,
+        )
+
+
+# Long on purpose: one control step of ILOS or ALOS in both planes (the kept drift, its
+# anti-windup and fading, the two laws), compiled as one call on the 50 Hz path.
+@njit(cache=True)
+def _path_step(
+    ilos: bool, position: FloatArray, target: FloatArray, psi_t: float, theta_t: float,
+    direction: FloatArray, mem: FloatArray, st: FloatArray, ct: FloatArray, look: float,
+    dt: float, kappa: float, gamma_h: float, gamma_v: float, max_pitch: float,
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """:class:`PathGuidance` with ``kind`` ILOS (``ilos``) or ALOS, one step (2-D or 3-D)."""
+    d = position.shape[0]
+    psi_d, theta_d = los_angles_fast(position, target, psi_t, theta_t, look, look)
+    n = 0.0
+    end2 = 0.0
+    for i in range(d):
+        n += direction[i] * direction[i]
+        end2 += (target[i] - position[i]) ** 2
+    n = max(math.sqrt(n), 1e-12)
+    u0, u1 = direction[0] / n, direction[1] / n
+    u2 = direction[2] / n if d == 3 else 0.0
+    p2 = position[2] if d == 3 else 0.0
+    end = math.sqrt(end2) < 0.99 * look  # the path ends within the look-ahead
+    dr0, dr1, dr2 = mem[7], mem[8], mem[9]
+    if mem[0] != 0.0:
+        dp0, dp1, dp2 = position[0] - mem[1], position[1] - mem[2], p2 - mem[3]
+        along = dp0 * mem[4] + dp1 * mem[5] + dp2 * mem[6]
+        dpn = math.sqrt(dp0 * dp0 + dp1 * dp1 + dp2 * dp2)
+        cos_turn = u0 * mem[4] + u1 * mem[5] + u2 * mem[6]
+        turn = math.acos(max(-1.0, min(1.0, cos_turn)))
+        if not end and turn <= _STRAIGHT * dt and along > _COS_TURN * dpn:
+            dr0 += dp0 - along * mem[4]
+            dr1 += dp1 - along * mem[5]
+            dr2 += dp2 - along * mem[6]
         else:
-            st[0] += dt * self.gamma_h * look * e_h / math.sqrt(look * look + e_h * e_h)
-            psi_d = psi_d - st[0] - math.atan(e_h / look)
-            if position.shape[0] == 3:
-                if abs(theta_d) < self.max_pitch:
-                    st[1] += dt * self.gamma_v * look * e_v / math.sqrt(look * look + e_v * e_v)
-                theta_d = theta_d + st[1] + math.atan(e_v / look)
-        return float(wrap_angle(psi_d)), float(theta_d)
+            fade = math.exp(-dt / _FADE_S)
+            dr0, dr1, dr2 = dr0 * fade, dr1 * fade, dr2 * fade
+            st[0] *= fade
+            st[1] *= fade
+    on = dr0 * u0 + dr1 * u1 + dr2 * u2  # projected normal to the new direction
+    dr0, dr1, dr2 = dr0 - on * u0, dr1 - on * u1, dr2 - on * u2
+    if d == 3 and abs(u2) > math.sin(max_pitch):
+        dr2 = 0.0  # a climb the vehicle cannot fly is no drift
+    mem[0], mem[1], mem[2], mem[3] = 1.0, position[0], position[1], p2
+    mem[4], mem[5], mem[6], mem[7], mem[8], mem[9] = u0, u1, u2, dr0, dr1, dr2
+    chi = math.atan2(u1, u0)
+    e_h = -dr0 * math.sin(chi) + dr1 * math.cos(chi)
+    e_v = 0.0
+    if d == 3:
+        th = math.atan2(-u2, math.hypot(u0, u1))
+        e_v = (dr0 * math.sin(th) * math.cos(chi) + dr1 * math.sin(th) * math.sin(chi)
+               + dr2 * math.cos(th))
+    ct[0], ct[1] = e_h, e_v
+    if ilos:
+        st[0] += dt * look * e_h / (look * look + (e_h + kappa * st[0]) ** 2)
+        psi_d = psi_d - math.atan((e_h + kappa * st[0]) / look)
+        if d == 3:
+            if abs(theta_d) < max_pitch:
+                st[1] += dt * look * e_v / (look * look + (e_v + kappa * st[1]) ** 2)
+            theta_d = theta_d + math.atan((e_v + kappa * st[1]) / look)
+    else:
+        st[0] += dt * gamma_h * look * e_h / math.sqrt(look * look + e_h * e_h)
+        psi_d = psi_d - st[0] - math.atan(e_h / look)
+        if d == 3:
+            if abs(theta_d) < max_pitch:
+                st[1] += dt * gamma_v * look * e_v / math.sqrt(look * look + e_v * e_v)
+            theta_d = theta_d + st[1] + math.atan(e_v / look)
+    psi_d = math.pi - (math.pi - psi_d) % (2.0 * math.pi)
+    return psi_d, theta_d

@@ -142,8 +142,8 @@ def _bracket(axis: FloatArray, x: float) -> tuple[int, float]:  # pragma: no cov
         return 0, 0.0
     if x >= axis[n - 1]:
         return n - 2, 1.0
-    i = np.searchsorted(axis, x) - 1
-    return i, (x - axis[i]) / (axis[i + 1] - axis[i])
+    i = int(np.searchsorted(axis, x)) - 1
+    return i, float((x - axis[i]) / (axis[i + 1] - axis[i]))
 
 
 @njit(cache=True)
@@ -226,7 +226,8 @@ class _Gridded:
                 raise ScenarioError(f"current.eastward: unknown dimension {extra[0]!r} of "
                                     f"{spec.eastward!r} (known: time, depth, latitude, "
                                     "longitude)")
-            order = [roles[r] for r in ("time", "depth", "lat", "lon") if roles[r] is not None]
+            order = [str(roles[r]) for r in ("time", "depth", "lat", "lon")
+                     if roles[r] is not None]
             self.axes = [self._coord(ds, roles[r], r, spec) for r in ("time", "depth", "lat",
                                                                       "lon")]
             self.u = self._values(vn, order, roles)  # north
@@ -258,7 +259,7 @@ class _Gridded:
     @staticmethod
     def _values(da: Any, order: list[str], roles: dict[str, str | None]) -> FloatArray:
         arr = np.asarray(da.transpose(*order).values, dtype=np.float64)
-        shape = [1 if roles[r] is None else arr.shape[order.index(roles[r])]
+        shape = [1 if roles[r] is None else arr.shape[order.index(str(roles[r]))]
                  for r in ("time", "depth", "lat", "lon")]
         arr = np.where(np.isfinite(arr), arr, 0.0)  # land and below the seabed: still water
         return np.ascontiguousarray(arr.reshape(shape))

@@ -59,6 +59,20 @@ def _nearest_surface(
     return best, best_k
 
 
+@njit(cache=True)
+def _move(true: FloatArray, grown: FloatArray, rows: np.ndarray, c0: FloatArray, v: FloatArray,
+          t: float) -> None:  # pragma: no cover - compiled
+    """Rows ``rows`` of both arrays to ``c0 + v t`` at velocity ``v`` (constant velocity)."""
+    for m in range(rows.shape[0]):
+        k = rows[m]
+        for i in range(c0.shape[1]):
+            p = c0[m, i] + v[m, i] * t
+            true[k, C_CENTER + i] = p
+            grown[k, C_CENTER + i] = p
+            true[k, C_VEL + i] = v[m, i]
+            grown[k, C_VEL + i] = v[m, i]
+
+
 class World:
     """Every obstacle of a scenario, true and grown, at any time.
 
@@ -107,7 +121,16 @@ class World:
         self._cv = np.array(
             [self.obstacles[k].trajectory is None for k in moving], dtype=bool
         )
+        # the constant-velocity ones move as one array operation (the loop runs every step)
+        cv = [k for k in moving if self.obstacles[k].trajectory is None]
+        self._cv_rows = np.array(cv, dtype=np.int64)
+        self._cv_c0 = np.array([self.obstacles[k].center for k in cv],
+                               dtype=np.float64).reshape(len(cv), dims)
+        self._cv_v = np.array([self.obstacles[k].velocity for k in cv],
+                              dtype=np.float64).reshape(len(cv), dims)
         self._t_cached = math.nan
+        self._all = np.arange(n, dtype=np.int64)  # from the last appearance on, all exist
+        self._all_from = float(np.max(self.appear)) if n else -math.inf
 
     def __len__(self) -> int:
         return len(self.obstacles)
@@ -119,14 +142,13 @@ class World:
             self._t_cached = t
             return
         d = self.dims
+        if len(self._cv_rows):
+            _move(self._true, self._grown, self._cv_rows, self._cv_c0, self._cv_v, t)
         for m, k in enumerate(self.moving):
-            o = self.obstacles[k]
             if self._cv[m]:
-                pos = np.asarray(o.center) + np.asarray(o.velocity) * t
-                vel = np.asarray(o.velocity)
-            else:
-                pos = o.position_at(t)
-                vel = o.velocity_at(t)
+                continue
+            o = self.obstacles[k]
+            pos, vel = o.position_at(t), o.velocity_at(t)
             for arr in (self._true, self._grown):
                 arr[k, C_CENTER : C_CENTER + d] = pos
                 arr[k, C_VEL : C_VEL + d] = vel
@@ -134,6 +156,8 @@ class World:
 
     def existing(self, t: float) -> np.ndarray:
         """Indices of the obstacles that exist at ``t``."""
+        if t >= self._all_from:
+            return self._all
         return np.flatnonzero(self.appear <= t)
 
     def positions(self, t: float) -> FloatArray:
@@ -183,8 +207,7 @@ class World:
         if rows.size == 0:
             return math.inf, -1
         dist, k = _nearest_surface(
-            np.asarray(position, dtype=np.float64), self._true, self.bound_true,
-            rows.astype(np.int64),
+            np.asarray(position, dtype=np.float64), self._true, self.bound_true, rows,
         )
         return dist - radius, int(k)
 

@@ -188,6 +188,7 @@ class FinController:
     def step(self, nav: Any, psi_d: float, theta_d: float,
              command: Any) -> tuple[float, float, float]:
         """Fin angles and rpm towards ``psi_d``, ``theta_d`` at the cruise speed."""
-        speed = math.sqrt(sum(float(v) * float(v) for v in nav.velocity))
+        v = nav.velocity
+        speed = math.sqrt(float(v @ v))
         return self.autopilot.step(nav.heading, nav.pitch, nav.yaw_rate, nav.pitch_rate, speed,
                                    psi_d, theta_d)

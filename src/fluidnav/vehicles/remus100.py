@@ -76,8 +76,8 @@ def _p(default: Any, key: str, doc: str, lo: float = 0.0, hi: float = 1e6, *,
     return field(default=default, metadata=md)
 
 
-_D = dict(lo=-100.0, hi=100.0, strict=False)  # a coordinate, m
-_N = dict(strict=False, hi=10.0)  # a dimensionless number >= 0
+_D: dict[str, Any] = dict(lo=-100.0, hi=100.0, strict=False)  # a coordinate, m
+_N: dict[str, Any] = dict(strict=False, hi=10.0)  # a dimensionless number >= 0
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -248,7 +248,7 @@ def model_matrices(p: Remus100Params) -> tuple[FloatArray, FloatArray, FloatArra
         p.advance_factor
     c[K_JMAX], c[K_KT0], c[K_KQ0] = p.advance_ratio_max, p.kt_0, p.kq_0
     c[K_KTM], c[K_KQM], c[K_ROLLK] = p.kt_max, p.kq_max, p.roll_torque_factor
-    return mrb, ma, np.linalg.inv(mtot), c
+    return mrb, ma, np.asarray(np.linalg.inv(mtot), dtype=np.float64), c
 
 
 # -- the kernel ---------------------------------------------------------------------------------
