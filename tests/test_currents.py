@@ -210,7 +210,8 @@ def test_turn_check_drifts_with_the_current() -> None:
 def _cross_track(vehicle: str, guidance: str) -> float:
     remus = vehicle == "remus100"
     sc = _scenario(vehicle={"model": vehicle}, dt_s=0.02 if remus else 0.1, dt_plan_s=0.1,
-                   t_max_s=110.0 if remus else 180.0, tracker={"guidance": guidance},
+                   dt_control_s=0.02 if remus else None, t_max_s=110.0 if remus else 180.0,
+                   tracker={"guidance": guidance},
                    current={"kind": "constant", "velocity_mps": [0.0, 0.5, 0.0]})
     res = run_episode(sc)
     x, y = res.position[:, 0], res.position[:, 1]

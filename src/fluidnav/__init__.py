@@ -69,12 +69,22 @@ _LAZY: dict[str, str] = {
     "make_planner": "planners.base",
     "check_planner": "planners.base",
     "VehicleParams": "vehicles.params",
+    "Remus100Params": "vehicles.remus100",
+    "TrackerConfig": "tracking.config",
+    "ConstantCurrent": "sim.currents",
+    "ProfileCurrent": "sim.currents",
+    "GriddedCurrent": "sim.currents",
     "VEHICLES": "vehicles.base",
     "make_vehicle": "vehicles.base",
 }
 
 __all__ = [
     "Command",
+    "ConstantCurrent",
+    "GriddedCurrent",
+    "ProfileCurrent",
+    "Remus100Params",
+    "TrackerConfig",
     "EpisodeResult",
     "FlowError",
     "FlowParams",
@@ -157,7 +167,10 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
     )
     from .scenarios.load import load_scenario
     from .sim.config import Scenario
+    from .sim.currents import ConstantCurrent, GriddedCurrent, ProfileCurrent
     from .sim.episode import make_tracker, run_episode
     from .sim.result import EpisodeResult
+    from .tracking.config import TrackerConfig
     from .vehicles.base import VEHICLES, make_vehicle
     from .vehicles.params import VehicleParams
+    from .vehicles.remus100 import Remus100Params

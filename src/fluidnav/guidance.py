@@ -311,7 +311,7 @@ class TurnCommitment:
 _GUIDANCE = ("los", "ilos", "alos")
 _COS_TURN = math.cos(math.radians(45.0))
 _STRAIGHT = math.radians(2.0)  # rad/s: the command turns slower than this on a straight leg
-_FADE_S = 5.0
+_FADE_S = 1.0
 
 
 class PathGuidance:
@@ -356,11 +356,12 @@ class PathGuidance:
     A standing cross-track error belongs to a straight leg: while the commanded direction
     turns faster than 2 deg/s (the flow bending round an obstacle), or the course over ground
     is more than 45 deg off it (the vehicle turning onto it), the step adds no drift and the
-    drift and the states fade with a 5 s time constant, so that ILOS and ALOS act like LOS
+    drift and the states fade with a 1 s time constant, so that ILOS and ALOS act like LOS
     among obstacles and take over on the legs between them. Nor does a commanded climb
     steeper than ``max_pitch`` add drift; the vertical states stop while the pitch command is
-    beyond it. Where the path ends within the look-ahead (at the goal or a waypoint) the states
-    fade too: the last metres are plain line of sight.
+    beyond it. Where the path ends less than half the look-ahead ahead (at the goal or a
+    waypoint: the planner's target no longer runs ahead of the vehicle) the states fade too,
+    and the last metres are plain line of sight.
 
     Examples
     --------
@@ -431,7 +432,7 @@ def _path_step(
     u0, u1 = direction[0] / n, direction[1] / n
     u2 = direction[2] / n if d == 3 else 0.0
     p2 = position[2] if d == 3 else 0.0
-    end = math.sqrt(end2) < 0.99 * look  # the path ends within the look-ahead
+    end = math.sqrt(end2) < 0.5 * look  # the path ends (at a goal or waypoint) just ahead
     dr0, dr1, dr2 = mem[7], mem[8], mem[9]
     if mem[0] != 0.0:
         dp0, dp1, dp2 = position[0] - mem[1], position[1] - mem[2], p2 - mem[3]
