@@ -80,6 +80,8 @@ def _imported_modules() -> set[str]:
         for m in re.finditer(r"^\s*(?:from|import)\s+([A-Za-z_][\w]*)", path.read_text(),
                              flags=re.M):
             names.add(m.group(1))
+        # a backend named to the library that loads it (xarray's engine="netcdf4")
+        names.update(re.findall(r'engine="(\w+)"', path.read_text()))
     return names
 
 
@@ -98,4 +100,4 @@ def test_every_extra_is_used_by_the_code(extra: str) -> None:
         modules = by_dist.get(dist)
         if modules is None:
             pytest.skip(f"{dist} is not installed here")
-        assert set(modules) & used, f"[{extra}]: no module of {dist} ({modules}) is imported"
+        assert {m.lower() for m in modules} & {u.lower() for u in used}, f"[{extra}]: no module of {dist} ({modules}) is imported"

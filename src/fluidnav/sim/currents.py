@@ -193,7 +193,7 @@ def _open(path: str) -> Any:
     if not Path(path).is_file():
         raise ScenarioError(f"current.file: no such file {path!r}")
     try:
-        return xr.open_dataset(path)
+        return xr.open_dataset(path, engine="netcdf4")  # the [currents] extra's backend
     except (OSError, ValueError) as exc:
         raise ScenarioError(f"current.file: cannot read {path!r} as NetCDF: "
                             f"{' '.join(str(exc).split())}") from None
