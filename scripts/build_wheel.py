@@ -30,7 +30,7 @@ import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-CACHE_SUFFIXES = (".nbi", ".nbc")
+CACHE_SUFFIXES = (".nbi", ".nbc", ".sha256")  # the kernels, and the digest of their sources
 
 
 def _record_hash(data: bytes) -> str:

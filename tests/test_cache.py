@@ -62,3 +62,35 @@ def _run_as_nobody(tmp_path: Path) -> None:
         pytest.skip("no Python that the user nobody may run")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == str(tmp_path / "fluidnav-numba-cache-65534")
+
+
+def test_a_kernel_compiled_against_an_old_callee_is_dropped(tmp_path: Path) -> None:
+    """numba checks a cached kernel against its own file only: ``f`` in b.py keeps the old
+    ``g`` of a.py compiled into it after a.py changes. drop_stale_kernels deletes the package's
+    caches when any kernel's source changed, so ``f`` compiles again with the new ``g``."""
+    import subprocess
+    import sys
+
+    from fluidnav._cache import drop_stale_kernels
+
+    pkg = tmp_path / "pkg"
+    (pkg / "__pycache__").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from numba import njit\n\n\n@njit(cache=True)\n"
+                              "def g():\n    return 1\n")
+    (pkg / "b.py").write_text("from numba import njit\n\nfrom .a import g\n\n\n"
+                              "@njit(cache=True)\ndef f():\n    return g()\n")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+
+    def run(guard: bool) -> int:
+        if guard:
+            drop_stale_kernels(str(pkg))
+        out = subprocess.run([sys.executable, "-c", "from pkg.b import f; print(f())"],
+                             cwd=tmp_path, env=env, capture_output=True, text=True, check=True)
+        return int(out.stdout)
+
+    assert run(guard=True) == 1  # compiles and caches f with g inside
+    (pkg / "a.py").write_text((pkg / "a.py").read_text().replace("return 1", "return 2"))
+    assert run(guard=False) == 1  # numba alone: the stale f
+    assert run(guard=True) == 2  # the guard drops it: f compiles again against the new g
+    assert run(guard=True) == 2 and drop_stale_kernels(str(pkg)) == 0  # and then keeps it
