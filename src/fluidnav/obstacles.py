@@ -18,7 +18,7 @@ from numba import njit
 
 from . import geometry
 from .errors import ObstacleError
-from .geometry import FloatArray
+from .geometry import FloatArray, solids
 from .geometry.superquadric import _apow
 
 __all__ = [
@@ -279,6 +279,21 @@ class Obstacle:
             self.to_local(points, t), np.array(self.semi_axes), np.array(self.exponents)
         )
 
+    def solid_distance(self, points: Any, t: float = 0.0) -> FloatArray:
+        """Signed distance from points (..., D) to the SOLID this obstacle names (negative
+        inside): what clearance is measured to (:mod:`fluidnav.geometry.solids`).
+
+        Examples
+        --------
+        >>> seamount = cone((0.0, 0.0, 50.0), 10.0, 20.0)
+        >>> p = (0.0, 0.0, 55.0)  # 5 m below the base: inside the envelope, mirrored below it
+        >>> float(seamount.solid_distance(p)), bool(seamount.distance(p) < 0)
+        (5.0, True)
+        """
+        row = solids.solid_row(self.shape, self.solid, self.dim)
+        return solids.solid_distance(self.to_local(points, t), row, np.array(self.semi_axes),
+                                     np.array(self.exponents))
+
 
 # -- named shapes ---------------------------------------------------------------------------
 
@@ -288,13 +303,6 @@ def _positive(name: str, value: float) -> float:
     if not (math.isfinite(v) and v > 0.0):
         raise ObstacleError(f"{name}: must be > 0, got {value}")
     return v
-
-
-def _orientation(orientation: Sequence[float] | None) -> tuple[float, float, float]:
-    if orientation is None:
-        return (0.0, 0.0, 0.0)
-    o = tuple(float(x) for x in orientation)
-    return (o + (0.0, 0.0, 0.0))[:3]  # type: ignore[return-value]
 
 
 def sphere(center: Sequence[float], radius: float, **kw: Any) -> Obstacle:

@@ -9,7 +9,10 @@ The rooms:
 - :mod:`~fluidnav.geometry.distance`: the true Euclidean distance to the surface, outside and
   inside;
 - :mod:`~fluidnav.geometry.radius`: the bounding radius;
-- :mod:`~fluidnav.geometry.growth`: the planning envelope, grown by a distance.
+- :mod:`~fluidnav.geometry.growth`: the planning envelope, grown by a distance;
+- :mod:`~fluidnav.geometry.solids`: the exact distance to the solid a named shape stands for
+  (a cylinder, a cone with its base, a box), which its envelope contains: what clearance is
+  measured to.
 
 This package imports nothing of fluidnav but :mod:`fluidnav.errors`. Every name that callers
 import from ``fluidnav.geometry`` is re-exported here.
