@@ -90,7 +90,7 @@ def test_load_run_errors(tmp_path: Path, run2: EpisodeResult) -> None:
     row[9] = "cruise"
     assert "line 4: column mode: expected one of track, evade, recover" in bad_traj(
         good[:3] + [",".join(row)] + good[4:])
-    assert "line 3: expected 11 values, got 3" in bad_traj(good[:2] + ["1,2,3"] + good[3:])
+    assert "line 3: expected 12 values, got 3" in bad_traj(good[:2] + ["1,2,3"] + good[3:])
     assert "times must increase" in bad_traj(good[:3] + [good[2]] + good[4:])
     (d / "trajectory.csv").write_text("\n".join(good) + "\n")
     g = (d / "guidance.csv").read_text().splitlines()

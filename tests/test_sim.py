@@ -148,15 +148,20 @@ def test_world_within_matches_brute_force() -> None:
 
 
 def test_world_clearance_matches_every_obstacle() -> None:
+    """To the solids (the boxes), and to the envelopes that contain them."""
     rng = np.random.default_rng(6)
     obs = [cuboid(c, rng.uniform(1, 4, 3), orientation=tuple(rng.uniform(-1, 1, 3)))
            for c in rng.uniform(-30, 30, (12, 3))]
     world = World(obs, 3)
     for p in rng.uniform(-40, 40, (30, 3)):
         clear, k = world.clearance(p, 0.0, 0.5)
-        dists = [float(o.distance(p)) for o in obs]
+        dists = [float(o.solid_distance(p)) for o in obs]
         assert clear == pytest.approx(min(dists) - 0.5, abs=1e-9)
         assert k == int(np.argmin(dists))
+        env, k_env = world.envelope_clearance(p, 0.0, 0.5)
+        dists = [float(o.distance(p)) for o in obs]
+        assert env == pytest.approx(min(dists) - 0.5, abs=1e-9)
+        assert k_env == int(np.argmin(dists)) and env <= clear
 
 
 def test_every_planner_is_registered() -> None:

@@ -30,6 +30,7 @@ from fluidnav.obstacles import (
     superellipse,
     superquadric,
 )
+from fluidnav.sim.world import World
 
 TOL_M = 1e-3
 
@@ -277,6 +278,30 @@ def test_points_near_the_surface_of_a_cone_lying_on_its_side() -> None:
     below = np.asarray((10.0, 0.0, 20.0)) + np.array([0.0, 0.0, 4.0]) @ _rot(orientation, 3).T
     assert obstacle.distance(below) < 0  # the envelope is mirrored below the base
     assert abs(float(obstacle.solid_distance(below)) - 4.0) < 1e-12
+
+
+@pytest.mark.parametrize("dim", [3, 2])
+def test_the_world_clearance_is_the_oracle_to_the_nearest_solid_minus_the_radius(
+        dim: int) -> None:
+    rng = np.random.default_rng(dim)
+    cases = [c for c in CASES if (c[0] in ("circle", "ellipse", "rectangle")) == (dim == 2)
+             and not c[0].startswith("super")]
+    placed = []
+    for k, (shape, params) in enumerate(cases):
+        center = tuple(rng.uniform(-25.0, 25.0, dim))
+        orientation = tuple(rng.uniform(-math.pi, math.pi, 3)) if dim == 3 else (
+            float(rng.uniform(-math.pi, math.pi)), 0.0, 0.0)
+        placed.append((shape, params, np.asarray(center), orientation,
+                       _make(shape, params, center, orientation, f"o{k}")))
+    radius = 0.5
+    world = World([p[4] for p in placed], dim, grow_m=1.5)
+    points = rng.uniform(-30.0, 30.0, (300, dim))
+    want = np.full(len(points), np.inf)
+    for shape, params, center, orientation, _ in placed:
+        local = (points - center) @ _rot(orientation, dim)
+        want = np.minimum(want, oracle(shape, params, local))
+    got = np.array([world.clearance(p, 0.0, radius)[0] for p in points])
+    assert np.max(np.abs(got - (want - radius))) < TOL_M
 
 
 def test_solid_rows_are_checked() -> None:

@@ -13,8 +13,9 @@ from .sim.result import EpisodeResult
 __all__ = ["episode_metrics", "path_length", "cross_track_rms", "METRIC_KEYS"]
 
 METRIC_KEYS = (
-    "status", "time_s", "path_length_m", "path_length_ratio", "min_clearance_m",
-    "mean_clearance_m", "max_abs_yaw_rate_dps", "max_abs_pitch_rate_dps", "max_abs_pitch_deg",
+    "status", "reason", "time_s", "path_length_m", "path_length_ratio", "min_clearance_m",
+    "mean_clearance_m", "min_envelope_clearance_m", "max_abs_yaw_rate_dps",
+    "max_abs_pitch_rate_dps", "max_abs_pitch_deg",
     "constraint_violations", "smoothness_deg_per_m", "cross_track_rms_m", "evade_time_s",
     "evade_activations", "planning_ms_mean", "planning_ms_p95", "planning_ms_max",
     "infeasible_cycles",
@@ -59,7 +60,11 @@ def episode_metrics(result: EpisodeResult) -> dict[str, Any]:
     """The SPEC 12 metrics of an episode.
 
     Returns a dict with the keys of :data:`METRIC_KEYS`. Values that do not exist (no
-    obstacle ever existed, no reference path, no planning cycle) are ``None``.
+    obstacle ever existed, no reference path, no planning cycle) are ``None``. Clearance is
+    measured to the solid each obstacle names (along the motion, see
+    :attr:`EpisodeResult.clearance`); ``min_envelope_clearance_m`` to the envelopes, which
+    contain the solids (what the planner grows by its radius and margin), at the samples.
+    ``reason`` says why a run that did not reach its goal ended.
 
     Examples
     --------
@@ -76,6 +81,8 @@ def episode_metrics(result: EpisodeResult) -> dict[str, Any]:
     length = path_length(pos)
     straight = float(np.linalg.norm(np.asarray(sc.goal) - np.asarray(sc.start)))
     clear = r.clearance[np.isfinite(r.clearance)]
+    env = (r.envelope_clearance[np.isfinite(r.envelope_clearance)]
+           if r.envelope_clearance is not None else np.zeros(0))
     dpsi = np.abs(_wrap(np.diff(r.psi)))
     dtheta = np.abs(np.diff(r.theta))
     turn_deg = float(np.degrees(np.sum(dpsi) + np.sum(dtheta)))
@@ -97,11 +104,13 @@ def episode_metrics(result: EpisodeResult) -> dict[str, Any]:
         xtrack = cross_track_rms(pos, route)
     return {
         "status": r.status,
+        "reason": r.reason,
         "time_s": float(r.t[-1]),
         "path_length_m": length,
         "path_length_ratio": length / straight if straight > 0 else None,
         "min_clearance_m": _finite_or_none(float(np.min(clear))) if clear.size else None,
         "mean_clearance_m": _finite_or_none(float(np.mean(clear))) if clear.size else None,
+        "min_envelope_clearance_m": float(np.min(env)) if env.size else None,
         "max_abs_yaw_rate_dps": float(np.degrees(np.max(np.abs(r.r)))),
         "max_abs_pitch_rate_dps": float(np.degrees(np.max(np.abs(r.q)))),
         "max_abs_pitch_deg": float(np.degrees(np.max(np.abs(r.theta)))),

@@ -67,7 +67,7 @@ __all__ = [
 
 TRAJECTORY_COLUMNS = (
     "t_s", "x_m", "y_m", "z_m", "psi_deg", "theta_deg", "r_dps", "q_dps", "speed_mps", "mode",
-    "clearance_m",
+    "clearance_m", "envelope_clearance_m",
 )
 """The columns every ``trajectory.csv`` starts with; a vehicle model adds its own after them."""
 
@@ -89,10 +89,13 @@ def trajectory_csv(result: EpisodeResult) -> str:
         result.t, result.position[:, 0], result.position[:, 1], z, deg(result.psi),
         deg(result.theta), deg(result.r), deg(result.q), result.speed,
     )
+    envelope = (result.envelope_clearance if result.envelope_clearance is not None
+                else np.full(len(result), np.nan))
     for j in range(len(result)):
         row = [repr(float(c[j])) for c in cols]
         row.append(str(result.mode[j]))
         row.append(repr(float(result.clearance[j])))
+        row.append(repr(float(envelope[j])))
         row.extend(repr(float(result.extra[c][j])) for c in extra)
         w.writerow(row)
     return buf.getvalue()
@@ -346,8 +349,9 @@ def _read_csv(path: Path, columns: tuple[str, ...],
 
 
 def _floats(path: Path, rows: list[list[str]], columns: tuple[str, ...], names: tuple[str, ...],
-            *, allow_inf: bool = False) -> dict[str, np.ndarray]:
-    """The named columns as float arrays (finite unless ``allow_inf``)."""
+            *, allow_inf: bool = False, allow_nan: bool = False) -> dict[str, np.ndarray]:
+    """The named columns as float arrays (finite unless ``allow_inf``; NaN when
+    ``allow_nan``)."""
     out = {}
     for name in names:
         j = columns.index(name)
@@ -359,7 +363,7 @@ def _floats(path: Path, rows: list[list[str]], columns: tuple[str, ...], names: 
                 raise OutputError(
                     f"{path}: line {i + 2}: column {name}: expected a number, got {row[j]!r}"
                 ) from None
-            if math.isnan(x) or (math.isinf(x) and not allow_inf):
+            if (math.isnan(x) and not allow_nan) or (math.isinf(x) and not allow_inf):
                 raise OutputError(
                     f"{path}: line {i + 2}: column {name}: expected a finite number, got {row[j]!r}"
                 )
@@ -433,9 +437,12 @@ def load_run(run_dir: str | Path, *, scenario: Scenario | None = None) -> Episod
     header, rows = _read_csv(tpath, TRAJECTORY_COLUMNS, more=True)
     if not rows:
         raise OutputError(f"{tpath}: no samples after the header")
-    num = [c for c in TRAJECTORY_COLUMNS if c not in ("mode", "clearance_m")]
+    clear_cols = ("clearance_m", "envelope_clearance_m")
+    num = [c for c in TRAJECTORY_COLUMNS if c not in ("mode", *clear_cols)]
     cols = _floats(tpath, rows, TRAJECTORY_COLUMNS, tuple(num))
-    cols.update(_floats(tpath, rows, TRAJECTORY_COLUMNS, ("clearance_m",), allow_inf=True))
+    cols.update(_floats(tpath, rows, TRAJECTORY_COLUMNS, clear_cols[:1], allow_inf=True))
+    cols.update(_floats(tpath, rows, TRAJECTORY_COLUMNS, clear_cols[1:], allow_inf=True,
+                        allow_nan=True))
     own = header[len(TRAJECTORY_COLUMNS):]
     extra = _floats(tpath, rows, header, own, allow_inf=True) if own else {}
     jm = TRAJECTORY_COLUMNS.index("mode")
@@ -492,6 +499,7 @@ def load_run(run_dir: str | Path, *, scenario: Scenario | None = None) -> Episod
         speed=cols["speed_mps"],
         mode=np.asarray(modes, dtype=str),
         clearance=clearance,
+        envelope_clearance=cols["envelope_clearance_m"],
         nearest=np.full(n, -1, dtype=np.int64),
         target=target,
         threat=threat,

@@ -77,6 +77,7 @@ class _Record:
         self.states = np.empty((n, state_size))
         self.mode = np.empty(n, dtype=object)
         self.clearance = np.empty(n)
+        self.envelope = np.empty(n)
         self.nearest = np.empty(n, dtype=np.int64)
         self.target = np.full((n, dims), np.nan)
         self.threat = np.full(n, -1, dtype=np.int64)
@@ -115,6 +116,26 @@ class _Episode:
         self.known_idx = np.zeros(0, dtype=np.int64)
         self.u: typing.Any = None
         self.infeasible = 0
+        self.reason = ""
+        self._last: tuple[FloatArray, float, float, int] | None = None  # position, t, clearance
+
+    def measure(self, rec: _Record, j: int, t: float, pos: FloatArray) -> float:
+        """Clearance of sample ``j`` (to the solids, the least along the step that ends there)
+        and to the envelopes (at the sample); returns when the step first touched a solid
+        (NaN: it did not)."""
+        world, radius = self.world, self.scenario.vehicle.radius_m
+        clear, k = world.clearance(pos, t, radius)
+        rec.envelope[j] = world.envelope_clearance(pos, t, radius)[0]
+        contact = math.nan
+        rec.clearance[j], rec.nearest[j] = clear, k
+        if self._last is not None:
+            a, t0, ca, ka = self._last
+            sw = world.sweep(a, pos, t0, t, radius, (ca, clear, ka, k))
+            if sw.clearance < clear:
+                rec.clearance[j], rec.nearest[j] = sw.clearance, sw.obstacle
+            contact = sw.contact_t
+        self._last = (pos.copy(), t, clear, k)
+        return contact
 
     def plan(self, t: float, nav: Navigation, rec: _Record, j: int) -> Command:
         """Sense and plan at ``t``; the command is recorded for sample ``j``."""
@@ -184,7 +205,7 @@ def run_episode(
     """
     sc = scenario
     ep = _Episode(sc, sc.seed if seed is None else seed)
-    dt, radius = sc.dt_s, sc.vehicle.radius_m
+    dt = sc.dt_s
     n_steps = int(math.floor(sc.t_max_s / dt + 1e-9))
     t_arr = dt * np.arange(n_steps + 1, dtype=np.float64)
     rec = _Record(n_steps + 1, ep.state.shape[0], sc.dims)
@@ -199,13 +220,14 @@ def run_episode(
         rec.states[j] = ep.state
         nav = ep.vehicle.navigation(ep.state)
         pos = nav.position
-        rec.clearance[j], rec.nearest[j] = ep.world.clearance(pos, t, radius)
+        contact = ep.measure(rec, j, t, pos)
         rec.command(j, ep.cmd, ep.known_idx)
-        if float(np.linalg.norm(pos - final_goal)) < sc.goal_tolerance_m:
-            status = "reached"
-            break
         if rec.clearance[j] < 0.0:
             status = "collided"
+            ep.reason = _contact_reason(sc, rec, j, contact)
+            break
+        if float(np.linalg.norm(pos - final_goal)) < sc.goal_tolerance_m:
+            status = "reached"
             break
         if j == n_steps:
             break
@@ -230,6 +252,15 @@ def run_episode(
     return _result(sc, status, ep, rec, t_arr, j + 1)
 
 
+def _contact_reason(sc: Scenario, rec: _Record, j: int, contact_t: float) -> str:
+    """Which solid the vehicle touched, and when."""
+    k = int(rec.nearest[j])
+    name = (sc.obstacles[k].id or f"obstacle{k}") if k >= 0 else "an obstacle"
+    when = contact_t if math.isfinite(contact_t) else float(j * sc.dt_s)
+    between = " (between samples)" if math.isfinite(contact_t) and contact_t < j * sc.dt_s else ""
+    return f"touched {name!r} at t = {when:.2f} s{between}"
+
+
 def _result(sc: Scenario, status: str, ep: _Episode, rec: _Record, t_arr: FloatArray,
             m: int) -> EpisodeResult:
     """The first ``m`` samples of ``rec`` as the episode's result."""
@@ -242,7 +273,8 @@ def _result(sc: Scenario, status: str, ep: _Episode, rec: _Record, t_arr: FloatA
         scenario=sc, status=status,  # type: ignore[arg-type]
         t=t_arr[:m].copy(), position=poses.position, psi=poses.psi, theta=poses.theta,
         r=poses.r, q=poses.q, speed=speed, mode=rec.mode[:m].astype(str),
-        clearance=rec.clearance[:m].copy(), nearest=rec.nearest[:m].copy(),
+        clearance=rec.clearance[:m].copy(), envelope_clearance=rec.envelope[:m].copy(),
+        nearest=rec.nearest[:m].copy(), reason=ep.reason,
         target=rec.target[:m].copy(), threat=rec.threat[:m].copy(),
         planning_s=rec.planning[:m].copy(), infeasible_cycles=ep.infeasible,
         extra=ep.vehicle.columns(rec.states[:m]),

@@ -31,8 +31,11 @@ class EpisodeResult:
     r, q : (n,) rad/s, yaw and pitch rates
     speed : (n,) m/s
     mode : (n,) str, ``track`` | ``evade`` | ``recover``
-    clearance : (n,) m, true distance to the nearest existing obstacle minus the vehicle radius
-        (``inf`` while none exists)
+    clearance : (n,) m, true distance to the nearest existing obstacle's SOLID (the cylinder,
+        cone, box ... it names) minus the vehicle radius (``inf`` while none exists); the least
+        along the step that ends at the sample when the motion came nearer between samples
+    envelope_clearance : (n,) m or None, the same to the nearest envelope (which contains the
+        solid: what the planner grows by radius and margin and plans round), at the sample
     nearest : (n,) int, index in ``scenario.obstacles`` of the nearest obstacle (-1 for none)
     target : (n, D) m, the point the guidance steered to (the guidance point while evading)
     threat : (n,) int, index of the obstacle being evaded (-1 when not evading)
@@ -40,6 +43,8 @@ class EpisodeResult:
         (NaN where no cycle ran)
     infeasible_cycles : int, planning cycles where the rolling optimiser found no feasible
         candidate
+    reason : str, why the episode ended when it did not reach the goal (the solid touched and
+        when; what blocks a stalled run), empty when reached
     extra : dict of str to (n,) arrays
         The vehicle model's own columns, keyed by their ``trajectory.csv`` names (with units:
         ``delta_r_deg``, ``rpm``, ...); empty for the kinematic and point models.
@@ -62,6 +67,8 @@ class EpisodeResult:
     planning_s: FloatArray
     infeasible_cycles: int = 0
     extra: dict[str, FloatArray] = field(default_factory=dict)
+    envelope_clearance: FloatArray | None = None
+    reason: str = ""
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -74,10 +81,10 @@ class EpisodeResult:
     def to_dataframe(self) -> Any:
         """The trajectory as a :class:`pandas.DataFrame`, one row per sample.
 
-        Columns as in ``trajectory.csv`` (degrees and deg/s, ``mode``, ``clearance_m``, the
-        vehicle model's own columns), plus ``target_*_m`` and ``threat`` (the evaded obstacle's
-        id, empty when not evading), indexed by ``t_s``. Needs pandas
-        (``pip install 'fluidnav[pandas]'``).
+        Columns as in ``trajectory.csv`` (degrees and deg/s, ``mode``, ``clearance_m``,
+        ``envelope_clearance_m``, the vehicle model's own columns), plus ``target_*_m`` and
+        ``threat`` (the evaded obstacle's id, empty when not evading), indexed by ``t_s``.
+        Needs pandas (``pip install 'fluidnav[pandas]'``).
 
         Examples
         --------
@@ -100,6 +107,8 @@ class EpisodeResult:
             "psi_deg": np.degrees(self.psi), "theta_deg": np.degrees(self.theta),
             "r_dps": np.degrees(self.r), "q_dps": np.degrees(self.q),
             "speed_mps": self.speed, "mode": self.mode, "clearance_m": self.clearance,
+            "envelope_clearance_m": (self.envelope_clearance if self.envelope_clearance is not None
+                                     else np.full(len(self), np.nan)),
             **self.extra,
         }
         for i, axis in enumerate("xyz"[: self.dims]):

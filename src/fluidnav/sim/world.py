@@ -1,4 +1,5 @@
-"""The truth: every obstacle of a scenario, where it is at any time, and the true clearance.
+"""The truth: every obstacle of a scenario, where it is at any time, and the true clearance
+to the solid each one names, at an instant and along a step of the motion.
 
 Static obstacles sit in a k-d tree of their centres, so asking which obstacles lie within a
 sensor's range costs ``O(log N + k)`` whatever the number ``N`` in the world; moving obstacles
@@ -10,24 +11,31 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from ..geometry import FloatArray
-from ..geometry.distance import distance_local_one
+from ..geometry.solids import SOLID_NCOL, solid_distance_local_one, solid_row
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, Obstacle, ObstacleSet
 
-__all__ = ["World"]
+__all__ = ["World", "Sweep", "SWEEP_TOL_M"]
+
+SWEEP_TOL_M = 1e-3
+"""Resolution of the swept check along each step, m."""
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _nearest_surface(
-    p: FloatArray, data: FloatArray, bound: FloatArray, rows: np.ndarray
+    p: FloatArray, tau: float, data: FloatArray, bound: FloatArray, rows: np.ndarray,
+    solid: FloatArray,
 ) -> tuple[float, int]:  # pragma: no cover - compiled
-    """Least true distance from ``p`` to the envelopes ``data[rows]`` and its row (-1: none).
+    """Least signed distance from ``p`` to the solids ``solid[rows]`` (of the obstacles
+    ``data[rows]``, their centres moved by ``velocity * tau``) and its row (-1: none).
 
-    Obstacles whose bounding sphere is farther than the best distance found are skipped.
+    Obstacles whose bounding sphere (of the envelope, which contains the solid) is farther than
+    the best distance found are skipped.
     """
     d = p.shape[0]
     n = rows.shape[0]
@@ -36,7 +44,7 @@ def _nearest_surface(
         k = rows[m]
         s = 0.0
         for i in range(d):
-            s += (p[i] - data[k, C_CENTER + i]) ** 2
+            s += (p[i] - data[k, C_CENTER + i] - data[k, C_VEL + i] * tau) ** 2
         lb[m] = math.sqrt(s) - bound[k]
     order = np.argsort(lb)
     best = math.inf
@@ -50,13 +58,93 @@ def _nearest_surface(
         for i in range(d):
             acc = 0.0
             for j in range(d):
-                acc += (p[j] - data[k, C_CENTER + j]) * data[k, C_ROT + j * d + i]
+                acc += (p[j] - data[k, C_CENTER + j] - data[k, C_VEL + j] * tau) * data[
+                    k, C_ROT + j * d + i]
             x[i] = acc
-        dist = distance_local_one(x, data[k, C_AXES : C_AXES + d], data[k, C_EXPS : C_EXPS + d])
+        dist = solid_distance_local_one(x, solid[k], data[k, C_AXES : C_AXES + d],
+                                        data[k, C_EXPS : C_EXPS + d])
         if dist < best:
             best = dist
             best_k = k
     return best, best_k
+
+
+# Long for a kernel: the earliest-contact search and the least-clearance search share the
+# evaluations, the Lipschitz bound and one explicit stack (numba has no recursion worth using).
+@njit(cache=True, nogil=True)
+def _sweep(
+    a: FloatArray, b: FloatArray, dt: float, fa: float, fb: float, radius: float,
+    data: FloatArray, bound: FloatArray, rows: np.ndarray, solid: FloatArray, tol_m: float,
+    rel: float,
+) -> tuple[float, float, int, float]:  # pragma: no cover - compiled
+    """The motion from ``a`` (at ``t1 - dt``) to ``b`` (at ``t1``; ``data`` holds the rows at
+    ``t1``), distance ``fa`` and ``fb`` at its ends: returns ``(least distance, its fraction
+    of the step, its row, fraction of the first contact or -1)``.
+
+    Relative to obstacle ``k`` the vehicle moves by ``(b - a) - v_k dt``, so the distance to
+    the nearest solid is Lipschitz in the fraction ``s`` with ``L = max_k |(b - a) - v_k dt|``
+    (the distance to a set is 1-Lipschitz). On ``[s0, s1]`` it is at least
+    ``(f(s0) + f(s1) - L (s1 - s0)) / 2``: a piece where that is above the vehicle's radius
+    cannot touch, and one where it is within ``max(tol_m, rel * clearance)`` of the least
+    distance found cannot hide a smaller one; the others are halved (down to ``L ds <
+    tol_m``).
+    """
+    d = a.shape[0]
+    lip = 0.0
+    for m in range(rows.shape[0]):
+        k = rows[m]
+        acc = 0.0
+        for i in range(d):
+            acc += (b[i] - a[i] - data[k, C_VEL + i] * dt) ** 2
+        lip = max(lip, math.sqrt(acc))
+    p = np.empty(d)
+    stack = np.empty((128, 4))
+    best, best_s, best_k = fb, 1.0, -1
+    if fa < fb:
+        best, best_s = fa, 0.0
+    contact = 0.0 if fa < radius else (1.0 if fb < radius else -1.0)
+    if contact == 0.0 or lip == 0.0:
+        return best, best_s, best_k, contact
+    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = 0.0, 1.0, fa, fb
+    top = 1
+    while top > 0:
+        top -= 1
+        s0, s1, f0, f1 = stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3]
+        lb = 0.5 * (f0 + f1 - lip * (s1 - s0))
+        slack = max(tol_m, rel * (best - radius))
+        if lb >= radius and lb >= best - slack:
+            continue
+        if lip * (s1 - s0) < tol_m or top + 2 > stack.shape[0]:
+            continue
+        sm = 0.5 * (s0 + s1)
+        for i in range(d):
+            p[i] = a[i] + sm * (b[i] - a[i])
+        fm, km = _nearest_surface(p, (sm - 1.0) * dt, data, bound, rows, solid)
+        if fm < best:
+            best, best_s, best_k = fm, sm, km
+        if fm < radius and (contact < 0.0 or sm < contact):
+            contact = sm
+            top = 0  # everything on the stack lies after this contact: search before it only
+            stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = s0, sm, f0, fm
+            top = 1
+            continue
+        stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = sm, s1, fm, f1
+        stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2], stack[top + 1, 3] = s0, sm, f0, fm
+        top += 2  # the earlier half on top: searched first
+    return best, best_s, best_k, contact
+
+
+class Sweep(NamedTuple):
+    """What :meth:`World.sweep` finds along one step."""
+
+    clearance: float
+    """Least clearance along the step (m), its ends included."""
+    obstacle: int
+    """Index of the obstacle that sets it (-1: none exists)."""
+    t: float
+    """When (s)."""
+    contact_t: float
+    """When the vehicle first touches a solid (s), NaN when it does not."""
 
 
 class World:
@@ -87,6 +175,10 @@ class World:
         # one row per obstacle whether it exists yet or not; ``appear`` says when it does
         self._true = _stack(self.obstacles, dims)
         self._grown = _stack(self.planning, dims)
+        self._solid = np.zeros((n, SOLID_NCOL))  # the solids the obstacles name
+        for k, o in enumerate(self.obstacles):
+            self._solid[k] = solid_row(o.shape, o.solid, dims)
+        self._envelope = np.zeros((n, SOLID_NCOL))  # the envelopes themselves
         self.ids = tuple(o.id or f"obstacle{k}" for k, o in enumerate(self.obstacles))
         self.bound_true = np.array([o.bounding_radius for o in self.obstacles], dtype=np.float64)
         self.bound_grown = np.array([o.bounding_radius for o in self.planning], dtype=np.float64)
@@ -174,19 +266,59 @@ class World:
         )
 
     def clearance(self, position: FloatArray, t: float, radius: float) -> tuple[float, int]:
-        """True distance from ``position`` to the nearest existing obstacle minus ``radius``.
+        """True distance from ``position`` to the nearest existing SOLID minus ``radius``.
 
-        Returns ``(clearance_m, index)``; ``(inf, -1)`` when no obstacle exists.
+        The solid each obstacle names (a cylinder, a cone with its base, a box ...; see
+        :mod:`fluidnav.geometry.solids`), not its envelope. Returns ``(clearance_m, index)``;
+        ``(inf, -1)`` when no obstacle exists.
         """
+        return self._nearest(position, t, radius, self._solid)
+
+    def envelope_clearance(self, position: FloatArray, t: float,
+                           radius: float) -> tuple[float, int]:
+        """As :meth:`clearance`, to the nearest obstacle's envelope (which contains its solid):
+        what the planner plans round, before the growth by radius and margin."""
+        return self._nearest(position, t, radius, self._envelope)
+
+    def _nearest(self, position: FloatArray, t: float, radius: float,
+                 solid: FloatArray) -> tuple[float, int]:
         self._update(t)
         rows = self.existing(t)
         if rows.size == 0:
             return math.inf, -1
         dist, k = _nearest_surface(
-            np.asarray(position, dtype=np.float64), self._true, self.bound_true,
-            rows.astype(np.int64),
+            np.asarray(position, dtype=np.float64), 0.0, self._true, self.bound_true,
+            rows.astype(np.int64), solid,
         )
         return dist - radius, int(k)
+
+    def sweep(self, a: FloatArray, b: FloatArray, t0: float, t1: float, radius: float,
+              ends: tuple[float, float, int, int]) -> Sweep:
+        """Clearance along the straight motion from ``a`` at ``t0`` to ``b`` at ``t1``.
+
+        ``ends`` are :meth:`clearance` and its obstacle at both ends. Every moving obstacle
+        moves on at its velocity at ``t1`` (exact for constant velocities, and for a trajectory
+        unless a corner of it falls within the step). The distance to the nearest solid is
+        Lipschitz along the step, so pieces of the step that cannot come nearer than the
+        vehicle's radius, or nearer than the least clearance found (to within
+        :data:`SWEEP_TOL_M` near the solids, 1 % of the clearance farther off), are passed
+        over; the rest are halved down to :data:`SWEEP_TOL_M`. Nothing thicker than that can be
+        crossed unseen, however long the step.
+        """
+        ca, cb, ka, kb = ends
+        self._update(t1)
+        rows = self.existing(t1)
+        if rows.size == 0 or not (math.isfinite(ca) and math.isfinite(cb)):
+            return Sweep(cb, kb, t1, t1 if cb < 0.0 else math.nan)
+        pa = np.asarray(a, dtype=np.float64)
+        pb = np.asarray(b, dtype=np.float64)
+        best, s, k, contact = _sweep(pa, pb, t1 - t0, ca + radius, cb + radius, radius,
+                                     self._true, self.bound_true, rows.astype(np.int64),
+                                     self._solid, SWEEP_TOL_M, 0.01)
+        if k < 0:
+            k = ka if s == 0.0 else kb
+        return Sweep(best - radius, int(k), t0 + s * (t1 - t0),
+                     t0 + contact * (t1 - t0) if contact >= 0.0 else math.nan)
 
 
 def _stack(obstacles: Sequence[Obstacle], dims: int) -> FloatArray:
