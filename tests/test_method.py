@@ -37,12 +37,16 @@ def test_every_builtin_reaches_within_the_vehicle_limits(name: str) -> None:
 def test_standing_point_stalls_with_fixed_coefficients_and_passes_with_rolling() -> None:
     sc = load_builtin("standing-point").scenario
     assert sc.planner.flow.sigma0 == 0.0
-    # the point vehicle follows the flow exactly: it stops at the standing point
-    point = replace(sc, vehicle=replace(sc.vehicle, model="point"), t_max_s=120.0)
-    stalled = run_episode(with_method(point, "ifds"))
-    assert stalled.status == "timeout"
-    assert np.linalg.norm(stalled.position[-1] - stalled.position[-100]) < 0.05
-    assert stalled.position[-1][0] < 50.0 - 8.0  # in front of the rock
+    # the point vehicle follows the flow exactly: it stops at the standing point, and the run
+    # ends stalled, naming the rock, after stall_s without progress
+    point = replace(sc, vehicle=replace(sc.vehicle, model="point"), t_max_s=300.0)
+    for method in ("ifds", "ifds-fixed"):
+        stalled = run_episode(with_method(point, method))
+        assert stalled.status == "stalled", method
+        assert stalled.reason.startswith("no progress towards the goal for 90 s")
+        assert stalled.reason.endswith("blocked by 'rock'")
+        assert np.linalg.norm(stalled.position[-1] - stalled.position[-100]) < 0.05
+        assert stalled.position[-1][0] < 50.0 - 8.0  # in front of the rock
     # the kinematic vehicle cannot stop: it runs on into the rock
     assert run_episode(with_method(sc, "ifds")).status != "reached"
     for method in ("ifds+rolling", "hybrid"):

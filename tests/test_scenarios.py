@@ -261,6 +261,7 @@ def test_every_field_of_the_core_is_mapped() -> None:
     flow = {f.name for f in dataclasses.fields(FlowParams)} - {"_array", "speed"}
     assert len(dataclasses.fields(PlannerConfig)) - 1 + len(flow) == len(d["planner"])
     mapped = {"name", "description", "dims", "dt_s", "dt_plan_s", "dt_control_s", "t_max_s",
+              "stall_s",
               "seed", "vehicle",
               "start", "heading", "pitch", "goal", "goal_tolerance_m", "waypoints",
               "depth_limits_m", "sensor", "current_mps", "planner", "tracker", "obstacles"}

@@ -320,7 +320,7 @@ def record_outputs(out_dir: str | Path, paths: Iterable[str | Path]) -> None:
 # -- reading it back -----------------------------------------------------------------------------
 
 
-_STATUSES = ("reached", "collided", "timeout")
+_STATUSES = ("reached", "collided", "stalled", "timeout")
 
 
 def _read_csv(path: Path, columns: tuple[str, ...],

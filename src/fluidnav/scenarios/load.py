@@ -388,6 +388,7 @@ def to_scenario(m: S.ScenarioModel) -> Scenario:
         dt_plan_s=m.dt_plan_s,
         dt_control_s=m.dt_control_s,
         t_max_s=m.t_max_s,
+        stall_s=m.stall_s,
         seed=m.seed,
         vehicle=vehicle,
         start=tuple(m.start.position_m),

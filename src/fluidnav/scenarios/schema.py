@@ -402,6 +402,11 @@ class ScenarioModel(_Strict):
         _default(Scenario, "t_max_s"), gt=0, le=1e7,
         description="The episode ends 'timeout' at this time, s.",
     )
+    stall_s: float = Field(
+        _default(Scenario, "stall_s"), gt=0, le=1e7,
+        description="The episode ends 'stalled' (saying which obstacles block it) when the "
+        "vehicle has come no nearer to its current goal, by 1 m, for this long, s.",
+    )
     seed: int = Field(
         _default(Scenario, "seed"), ge=0, le=2**63 - 1,
         description="Seed of the episode's random generator (sensor noise); --seed overrides it.",

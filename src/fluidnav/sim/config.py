@@ -19,6 +19,7 @@ from ..tracking import TrackerConfig
 from ..vehicles.params import VehicleParams
 
 __all__ = [
+    "STALL_PROGRESS_M",
     "VehicleParams",
     "SensorConfig",
     "RollingConfig",
@@ -27,6 +28,10 @@ __all__ = [
     "TrackerConfig",
     "Scenario",
 ]
+
+
+STALL_PROGRESS_M = 1.0
+"""Progress, m: coming this much nearer to the current goal than ever before."""
 
 
 def _require(ok: bool, where: str, what: str, got: object) -> None:
@@ -54,7 +59,8 @@ class Scenario:
     Positions are NED metres with length ``dims`` (2 or 3). ``heading`` and ``pitch`` in rad.
     The vehicle integrates every ``dt_s``; the planner runs every ``dt_plan_s`` and the
     controller (tracker or autopilots) every ``dt_control_s`` (each None: every step, and the
-    controller with the planner).
+    controller with the planner). The episode ends ``stalled`` when the vehicle has come no
+    nearer to its current goal (by :data:`STALL_PROGRESS_M`) for ``stall_s``.
     """
 
     name: str = "scenario"
@@ -64,6 +70,7 @@ class Scenario:
     dt_plan_s: float | None = None
     dt_control_s: float | None = None
     t_max_s: float = 300.0
+    stall_s: float = 90.0
     seed: int = 0
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     start: tuple[float, ...] = (0.0, 0.0, 10.0)
@@ -87,6 +94,7 @@ class Scenario:
                  list(self.goal))
         _finite_pos("dt_s", self.dt_s)
         _finite_pos("t_max_s", self.t_max_s)
+        _finite_pos("stall_s", self.stall_s)
         _finite_pos("goal.tolerance_m", self.goal_tolerance_m)
         for k, o in enumerate(self.obstacles):
             _require(o.dim == self.dims, f"obstacles[{k}]", f"{self.dims}-D", f"{o.dim}-D")

@@ -21,7 +21,7 @@ from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, make_planner
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import Navigation, make_vehicle
-from .config import Scenario
+from .config import STALL_PROGRESS_M, Scenario
 from .result import EpisodeResult
 from .world import World
 
@@ -118,6 +118,45 @@ class _Episode:
         self.infeasible = 0
         self.reason = ""
         self._last: tuple[FloatArray, float, float, int] | None = None  # position, t, clearance
+        self._progress = (math.inf, 0.0, -1)  # distance to the current goal, since when, which
+        self._least = math.inf  # the least distance to the current goal
+
+    def stalled(self, pos: FloatArray, t: float) -> bool:
+        """No progress (:data:`STALL_PROGRESS_M` nearer to the current goal than ever) for
+        ``stall_s``?"""
+        d = float(np.linalg.norm(pos - self.route[self.wp]))
+        best, since, wp = self._progress
+        if wp != self.wp or d < best - STALL_PROGRESS_M:
+            self._progress = (d, t, self.wp)
+            self._least = d if wp != self.wp else min(self._least, d)
+            return False
+        self._least = min(self._least, d)
+        return t - since >= self.scenario.stall_s
+
+    def stall_reason(self, rec: _Record, j: int, pos: FloatArray, t: float) -> str:
+        """What blocks a stalled run: the solids it was pressed against while it made no
+        progress (or the planning envelope its goal lies in)."""
+        sc = self.scenario
+        since = self._progress[1]
+        goal = self.route[self.wp]
+        what = "the goal" if self.wp == len(self.route) - 1 else f"waypoint {self.wp}"
+        text = (f"no progress towards {what} for {t - since:.0f} s "
+                f"({float(np.linalg.norm(pos - goal)):.1f} m from it, at best {self._least:.1f} "
+                "m)")
+        ids = self.world.ids
+        inside = [ids[k] for k in self.world.existing(t)
+                  if float(self.world.planning[k].gamma(goal, t)) < 1.0]
+        if inside:
+            return text + f"; {what} is inside the planning envelope of {_names(inside)}"
+        j0 = max(0, int(round(since / sc.dt_s)))
+        near = sc.vehicle.radius_m + sc.planner.safety_margin_m + 3.0
+        least: dict[int, float] = {}
+        for k, c in zip(rec.nearest[j0 : j + 1], rec.clearance[j0 : j + 1], strict=True):
+            if k >= 0 and c < near:
+                least[int(k)] = min(least.get(int(k), math.inf), float(c))
+        if not least:
+            return text + f"; no obstacle within {near:g} m of it: the flow stalls in open water"
+        return text + "; blocked by " + _names([ids[k] for k in sorted(least, key=least.get)])
 
     def measure(self, rec: _Record, j: int, t: float, pos: FloatArray) -> float:
         """Clearance of sample ``j`` (to the solids, the least along the step that ends there)
@@ -194,8 +233,11 @@ def run_episode(
     Returns
     -------
     EpisodeResult
-        Ends ``reached`` within ``goal_tolerance_m`` of the goal, ``collided`` when the true
-        clearance drops below zero, or ``timeout`` at ``t_max_s``.
+        Ends ``collided`` when the vehicle touches a solid (at a sample or between two: the
+        motion between samples is checked, :meth:`World.sweep`), ``reached`` within
+        ``goal_tolerance_m`` of the goal, ``stalled`` when it has come no nearer to its current
+        goal (by :data:`~fluidnav.sim.config.STALL_PROGRESS_M`) for ``stall_s``, or ``timeout``
+        at ``t_max_s``; ``reason`` says why, for all but ``reached``.
 
     Examples
     --------
@@ -229,6 +271,10 @@ def run_episode(
         if float(np.linalg.norm(pos - final_goal)) < sc.goal_tolerance_m:
             status = "reached"
             break
+        if ep.stalled(pos, t):
+            status = "stalled"
+            ep.reason = ep.stall_reason(rec, j, pos, t)
+            break
         if j == n_steps:
             break
         ep.advance_route(pos)
@@ -249,7 +295,16 @@ def run_episode(
             progress(min(1.0, j / n_steps))
     if progress is not None:
         progress(1.0)
+    if status == "timeout":
+        gap = float(np.linalg.norm(ep.vehicle.navigation(ep.state).position - final_goal))
+        ep.reason = f"t_max_s ({sc.t_max_s:g} s) passed {gap:.1f} m from the goal"
     return _result(sc, status, ep, rec, t_arr, j + 1)
+
+
+def _names(ids: list[str], most: int = 4) -> str:
+    """``'a', 'b' and 3 more``."""
+    shown = ", ".join(repr(i) for i in ids[:most])
+    return shown + (f" and {len(ids) - most} more" if len(ids) > most else "")
 
 
 def _contact_reason(sc: Scenario, rec: _Record, j: int, contact_t: float) -> str:

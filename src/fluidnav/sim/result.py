@@ -13,7 +13,7 @@ from .config import Scenario
 __all__ = ["EpisodeResult", "MODES"]
 
 MODES = ("track", "evade", "recover")
-Status = Literal["reached", "collided", "timeout"]
+Status = Literal["reached", "collided", "stalled", "timeout"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -24,7 +24,7 @@ class EpisodeResult:
     ----------
     scenario : Scenario
         What was run.
-    status : {"reached", "collided", "timeout"}
+    status : {"reached", "collided", "stalled", "timeout"}
     t : (n,) s
     position : (n, D) m, NED
     psi, theta : (n,) rad, heading and pitch
