@@ -392,11 +392,21 @@ MESSAGES: list[tuple[str, Any, str]] = [
      "start.position_m: inside obstacle 'rock' (obstacles[0]) at t = 0 (grown by the vehicle "
      "radius 0.5 m)"),
     ("goal inside", _with(goal={"position_m": [55, 0, 20]}),
-     "goal.position_m: inside static obstacle 'rock' (obstacles[0]) (grown by the vehicle radius "
-     "0.5 m)"),
+     "goal.position_m: inside the planning envelope of static obstacle 'rock' (obstacles[0]) "
+     "(the obstacle grown by the vehicle radius 0.5 m and planner.safety_margin_m 1 m), 4.50 m "
+     "deep: the planner keeps out of it, so it cannot be reached; move it out or lower the "
+     "margin"),
+    # 1 m from the rock: clear of the rock and the vehicle, inside the 1.5 m planning envelope
+    ("goal in the planning envelope", _with(goal={"position_m": [59, 0, 20]}),
+     "goal.position_m: inside the planning envelope of static obstacle 'rock' (obstacles[0]) "
+     "(the obstacle grown by the vehicle radius 0.5 m and planner.safety_margin_m 1 m), 0.50 m "
+     "deep: the planner keeps out of it, so it cannot be reached; move it out or lower the "
+     "margin"),
     ("waypoint inside", _with(waypoints_m=[[50, 1, 20]]),
-     "waypoints_m[0]: inside static obstacle 'rock' (obstacles[0]) (grown by the vehicle radius "
-     "0.5 m)"),
+     "waypoints_m[0]: inside the planning envelope of static obstacle 'rock' (obstacles[0]) "
+     "(the obstacle grown by the vehicle radius 0.5 m and planner.safety_margin_m 1 m), 8.50 m "
+     "deep: the planner keeps out of it, so it cannot be reached; move it out or lower the "
+     "margin"),
     ("dims positions", _with(dims=2),
      "start.position_m: must have 2 items in a 2-D scenario, got 3"),
     ("waypoint length", _with(waypoints_m=[[10, 10]]),

@@ -116,9 +116,12 @@ def validate(
 ) -> None:
     """Check scenario files.
 
-    Prints 'ok: <name> (<n> obstacles)' for each good file and one 'error:' line for each bad
-    one (exit 2).
+    Prints 'ok: <name> (<n> obstacles)' for each good file, followed by a 'note:' line for each
+    gap between two obstacles that the vehicle cannot pass or the planner will not, and one
+    'error:' line for each bad one (exit 2): a goal or waypoint inside a planning envelope is
+    an error.
     """
+    from ..scenarios.checks import gap_notes
     from ..scenarios.load import load_scenario
 
     failed = False
@@ -131,6 +134,8 @@ def validate(
             continue
         n = len(loaded.scenario.obstacles)
         typer.echo(f"ok: {loaded.name} ({n} obstacle{'' if n == 1 else 's'})")
+        for note in gap_notes(loaded.scenario):
+            typer.echo(f"note: {note}")
     if failed:
         raise typer.Exit(EXIT_BAD_INPUT)
 

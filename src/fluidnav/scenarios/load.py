@@ -36,6 +36,7 @@ from ..sim.config import Scenario, SensorConfig, TrackerConfig
 from ..vehicles import VEHICLES
 from . import keys as K
 from . import schema as S
+from .checks import check_reachable
 from .messages import format_validation_error, num, one_line, show
 
 __all__ = [
@@ -326,8 +327,9 @@ def to_scenario(m: S.ScenarioModel) -> Scenario:
     ScenarioError
         Lengths that disagree with ``dims``; depth limits; 2-D scenes with pitch; start inside
         an obstacle that exists at ``t = 0`` (grown by the vehicle's radius); goal or a waypoint
-        inside a static obstacle; duplicate obstacle ids; trajectories; and whatever the
-        dataclasses themselves reject.
+        inside a static obstacle's planning envelope (grown by the vehicle's radius and the
+        safety margin: :func:`~.checks.check_reachable`); duplicate obstacle ids;
+        trajectories; and whatever the dataclasses themselves reject.
     """
     d = m.dims
     _check_len("start.position_m", m.start.position_m, d)
@@ -405,19 +407,12 @@ def to_scenario(m: S.ScenarioModel) -> Scenario:
         obstacles=obstacles,
     )
 
-    start, goal, radius = scenario.start, scenario.goal, vehicle.radius_m
+    start, radius = scenario.start, vehicle.radius_m
     for k, (om, o) in enumerate(zip(m.obstacles, obstacles, strict=True)):
         if o.exists_at(0.0) and _inside(o, start, 0.0, radius):
             raise _fail("start.position_m", f"inside {_label(k, om)} at t = 0 (grown by the "
                         f"vehicle radius {_num(radius)} m)")
-        if not o.is_moving:
-            if _inside(o, goal, 0.0, radius):
-                raise _fail("goal.position_m", f"inside static {_label(k, om)} (grown by the "
-                            f"vehicle radius {_num(radius)} m)")
-            for i, w in enumerate(scenario.waypoints):
-                if _inside(o, w, 0.0, radius):
-                    raise _fail(f"waypoints_m[{i}]", f"inside static {_label(k, om)} (grown by "
-                                f"the vehicle radius {_num(radius)} m)")
+    check_reachable(scenario)
     return scenario
 
 
