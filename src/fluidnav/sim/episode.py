@@ -156,7 +156,8 @@ class _Episode:
                 least[int(k)] = min(least.get(int(k), math.inf), float(c))
         if not least:
             return text + f"; no obstacle within {near:g} m of it: the flow stalls in open water"
-        return text + "; blocked by " + _names([ids[k] for k in sorted(least, key=least.get)])
+        return text + "; blocked by " + _names([ids[k] for k in sorted(least,
+                                                                        key=lambda k: least[k])])
 
     def measure(self, rec: _Record, j: int, t: float, pos: FloatArray) -> float:
         """Clearance of sample ``j`` (to the solids, the least along the step that ends there)
