@@ -427,7 +427,11 @@ def test_bounding_radius_against_brute_force(name: str, axes: np.ndarray,
 @pytest.mark.parametrize(
     "axes, exps",
     [([1.0, 2.0, 3.0], [32.0, 1.0, 0.5]), ([2.0, 1.9, 1.0], [0.5, 1.2, 0.7]),
-     ([1.0, 1.0, 1.0], [2.0, 3.0, 4.0]), ([0.3, 0.3, 20.0], [1.0, 1.0, 32.0])],
+     ([1.0, 1.0, 1.0], [2.0, 3.0, 4.0]), ([0.3, 0.3, 20.0], [1.0, 1.0, 32.0]),
+     # an exponent just above 1 next to two others above 1: NaN before (an overflow), which
+     # made the world's sensor cull every obstacle of a random clutter scene
+     ([4.9946, 3.3947, 4.2778], [1.0014565, 1.6639, 2.0564]),
+     ([3.0, 2.0, 1.0], [1.0 + 1e-9, 1.5, 4.0])],
 )
 def test_bounding_radius_mixed_exponents(axes: list[float], exps: list[float]) -> None:
     a, e = np.array(axes), np.array(exps)

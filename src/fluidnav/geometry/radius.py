@@ -47,18 +47,25 @@ def _concave_best(
         if e[i] > 1.0:
             a = e[i] / (1.0 - e[i])
             L = min(L, lb / a - math.log(e[i] / (s[i] * s[i])))
-    # here every w_i >= beta; Newton from the left on a convex decreasing function keeps
-    # sum w >= beta, and the allocation is then the best one for the budget sum w >= beta
+    # here every w_i >= beta; Newton from the left on a convex decreasing function (log sum w,
+    # a log-sum-exp of lines in L) keeps sum w >= beta, and the allocation is then the best one
+    # for the budget sum w >= beta. The sum is scaled by its largest term: with e_i just above
+    # 1 (a_i -> -inf) the first w_i overflow a double.
     for _ in range(200):
+        top = -math.inf
+        for i in range(n):
+            if e[i] > 1.0:
+                a = e[i] / (1.0 - e[i])
+                top = max(top, a * (L + math.log(e[i] / (s[i] * s[i]))))
         f = 0.0
         df = 0.0
         for i in range(n):
             if e[i] > 1.0:
                 a = e[i] / (1.0 - e[i])
-                wv = math.exp(a * (L + math.log(e[i] / (s[i] * s[i]))))
+                wv = math.exp(a * (L + math.log(e[i] / (s[i] * s[i]))) - top)
                 f += wv
                 df += a * wv
-        g = math.log(f) - lb
+        g = math.log(f) + top - lb
         if g <= 0.0:
             break
         step = -g * f / df
