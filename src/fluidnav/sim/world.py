@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..errors import ObstacleError
 from ..geometry import FloatArray
 from ..geometry.solids import SOLID_NCOL, solid_distance_local_one, solid_row
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, Obstacle, ObstacleSet
@@ -182,6 +183,11 @@ class World:
         self.ids = tuple(o.id or f"obstacle{k}" for k, o in enumerate(self.obstacles))
         self.bound_true = np.array([o.bounding_radius for o in self.obstacles], dtype=np.float64)
         self.bound_grown = np.array([o.bounding_radius for o in self.planning], dtype=np.float64)
+        bad = np.flatnonzero(~(np.isfinite(self.bound_true) & np.isfinite(self.bound_grown)))
+        if bad.size:  # a NaN bound would hide the obstacle from the sensor and the clearance
+            raise ObstacleError(f"obstacle {self.ids[bad[0]]!r}: its bounding radius is not "
+                                f"finite (semi-axes {list(self.obstacles[bad[0]].semi_axes)}, "
+                                f"exponents {list(self.obstacles[bad[0]].exponents)})")
         self.appear = np.array(
             [-math.inf if o.appear_at is None else o.appear_at for o in self.obstacles]
         )
