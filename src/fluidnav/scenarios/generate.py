@@ -8,14 +8,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
 from ..errors import ScenarioError
-from ..obstacles import Obstacle, circle, cylinder, ellipse, ellipsoid, sphere
+from ..obstacles import (
+    Obstacle,
+    circle,
+    cone,
+    cuboid,
+    cylinder,
+    ellipse,
+    ellipsoid,
+    sphere,
+    superquadric,
+)
 from ..sim.config import Scenario, VehicleParams
 
-__all__ = ["moving_encounter", "moving_encounters"]
+__all__ = ["moving_encounter", "moving_encounters", "CLUTTER_SHAPES", "clutter_scene",
+           "clutter_scenes"]
 
 
 def moving_encounter(
@@ -113,3 +125,93 @@ def moving_encounters(seed: int, count: int, **kw: float | int) -> list[Scenario
     rock_rng = np.random.default_rng([seed, 1])
     return [moving_encounter(rng, rock_rng=rock_rng, **kw)  # type: ignore[arg-type]
             for _ in range(count)]
+
+
+CLUTTER_SHAPES = ("sphere", "ellipsoid", "cylinder", "cone", "cuboid", "superquadric")
+"""The shapes of :func:`clutter_scene`, drawn with equal odds."""
+
+
+def _clutter_obstacle(rng: np.random.Generator, kind: str, center: tuple[float, ...],
+                      orientation: tuple[float, float, float], ident: str,
+                      size_m: tuple[float, float]) -> Obstacle:
+    """One rotated obstacle of ``kind`` and a size in ``size_m`` (plates and pillars among
+    them)."""
+    size = float(rng.uniform(*size_m))
+    kw: dict[str, Any] = {"orientation": orientation, "id": ident}
+    if kind == "sphere":
+        return sphere(center, size, **kw)
+    if kind == "ellipsoid":
+        return ellipsoid(center, (size, size * rng.uniform(0.3, 1.0), size * rng.uniform(0.2, 1.0)),
+                         **kw)
+    if kind == "cylinder":
+        return cylinder(center, size * float(rng.uniform(0.1, 0.6)),
+                        size * float(rng.uniform(1.0, 5.0)), **kw)
+    if kind == "cone":
+        return cone(center, size, size * float(rng.uniform(0.5, 2.0)), **kw)
+    if kind == "cuboid":
+        return cuboid(center, (size, size * rng.uniform(0.05, 1.0), size * rng.uniform(0.1, 1.0)),
+                      **kw)
+    return superquadric(center, (size, size * rng.uniform(0.3, 1.0), size * rng.uniform(0.3, 1.0)),
+                        tuple(float(e) for e in rng.uniform(0.6, 3.0, 3)), **kw)
+
+
+def clutter_scene(
+    rng: np.random.Generator,
+    *,
+    n_obstacles: int | None = None,
+    spread_m: tuple[float, float] = (3.0, 2.0),
+    size_m: tuple[float, float] = (1.5, 8.0),
+    base: Scenario | None = None,
+) -> Scenario:
+    """A static scene of 1 to 20 mixed, rotated shapes between a start and a goal 60-150 m apart.
+
+    The shapes (:data:`CLUTTER_SHAPES`, equal odds; sizes in ``size_m``: the largest semi-axis,
+    radius or half extent; thin plates, pillars and elongated ones among them) stand along the
+    straight start-goal line: from 10 % to 90 % of the way, and off it normally distributed
+    with the standard deviations ``spread_m`` (sideways, up and down), so that they overlap into
+    clusters and walls. Each has a random orientation (yaw, pitch and roll uniform). The start
+    and the goal are clear: outside every planning envelope (the envelope grown by the
+    vehicle's radius and the planner's safety margin) by at least the vehicle's turning radius
+    and 2 m, so that it can turn away from whatever it heads for at either end; an obstacle
+    that would not leave them so is drawn again. The vehicle starts heading for the goal;
+    ``t_max_s`` is four times the straight transit.
+
+    Examples
+    --------
+    >>> sc = clutter_scene(np.random.default_rng(1))
+    >>> 1 <= len(sc.obstacles) <= 20, 60.0 <= math.dist(sc.start, sc.goal) <= 151.0
+    (True, True)
+    """
+    sc = base if base is not None else Scenario(vehicle=VehicleParams())
+    grow = sc.vehicle.radius_m + sc.planner.safety_margin_m
+    room = sc.vehicle.speed_mps / sc.vehicle.max_yaw_rate + 2.0  # the turning radius and 2 m
+    length = float(rng.uniform(60.0, 150.0))
+    start = np.array([0.0, 0.0, 20.0])
+    goal = np.array([length, 0.0, 20.0 + float(rng.uniform(-5.0, 5.0))])
+    k = int(rng.integers(1, 21)) if n_obstacles is None else n_obstacles
+    obstacles: list[Obstacle] = []
+    for i in range(k):
+        for _ in range(100):
+            kind = CLUTTER_SHAPES[int(rng.integers(len(CLUTTER_SHAPES)))]
+            f = float(rng.uniform(0.1, 0.9))
+            center = start + f * (goal - start) + np.array(
+                [0.0, float(rng.normal(0.0, spread_m[0])), float(rng.normal(0.0, spread_m[1]))])
+            orientation = (float(rng.uniform(-math.pi, math.pi)),
+                           float(rng.uniform(-math.pi / 2, math.pi / 2)),
+                           float(rng.uniform(-math.pi, math.pi)))
+            o = _clutter_obstacle(rng, kind, tuple(float(c) for c in center), orientation,
+                                  f"{kind}{i}", size_m)
+            planning = o.grown(grow)
+            if min(float(planning.distance(start)), float(planning.distance(goal))) >= room:
+                obstacles.append(o)
+                break
+    return replace(
+        sc, name="clutter", dims=3, start=tuple(start), goal=tuple(goal), heading=0.0, pitch=0.0,
+        t_max_s=4.0 * length / sc.vehicle.speed_mps, obstacles=tuple(obstacles),
+    )
+
+
+def clutter_scenes(seed: int, count: int, **kw: Any) -> list[Scenario]:
+    """``count`` scenes of :func:`clutter_scene` from one seed."""
+    rng = np.random.default_rng(seed)
+    return [clutter_scene(rng, **kw) for _ in range(count)]
