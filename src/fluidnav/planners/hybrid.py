@@ -22,11 +22,16 @@ second obstacle arrives while the vehicle is still turning. A command that comes
 ``cone.gap_m`` of a moving obstacle's bounding sphere in ``cone.horizon_s`` is replaced by the
 nearest heading that does not (``evade``). With the cone layer alone 4 of 300 random
 encounters collide; with the check none does (``tests/test_method.py``).
+
+Where the flow stalls (a pocket among envelopes, a standing point), the vehicle circles; after
+``options.escape_after_s`` without progress the planner plans for a subgoal beside the pocket
+until it is out (:mod:`fluidnav.planners._escape`).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -36,6 +41,7 @@ from ..flow import FlowParams
 from ..geometry.radius import bounding_radius
 from ..obstacles import ObstacleSet
 from ..vehicles.params import VehicleParams
+from ._escape import Escape
 from .base import Command, Observation, Planner, register
 from .ifds import IFDSPlanner, flow_lookahead
 
@@ -52,6 +58,16 @@ class _Near(NamedTuple):
     radii: np.ndarray
     static_rows: np.ndarray  # static ones: rows in the observation's ObstacleSet
     static: ObstacleSet
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class HybridOptions:
+    """The hybrid planner's own keys under ``planner.options``."""
+
+    escape_after_s: float = field(default=20.0, metadata={
+        "doc": "Time without progress towards the goal (1 m nearer than ever) after which the "
+        "planner seeks a way out of the pocket the flow is caught in, s (0: never).",
+        "ge": 0, "le": 1e4})
 
 
 @register("hybrid")
@@ -76,9 +92,14 @@ class HybridPlanner:
         otherwise switch the mode every cycle).
     dims : int, optional
         2 or 3 when ``base`` is None.
+    options : HybridOptions, optional
+        ``escape_after_s``: see :mod:`fluidnav.planners._escape`.
+    depth_limits : (min, max) or None
+        Where subgoals of an escape may lie.
     """
 
     name = "hybrid"
+    Options = HybridOptions
 
     def __init__(
         self,
@@ -89,6 +110,8 @@ class HybridPlanner:
         recover_angle: float = math.radians(10.0),
         hold_angle: float = math.radians(10.0),
         dims: int | None = None,
+        options: HybridOptions | None = None,
+        depth_limits: tuple[float, float] | None = None,
     ) -> None:
         v = vehicle if vehicle is not None else VehicleParams()
         if base is None:
@@ -105,12 +128,17 @@ class HybridPlanner:
         self._mode = "track"
         self._evading: str | None = None  # id of the obstacle being evaded
         self._side: np.ndarray | None = None  # the side it is passed on (unit, normal to r)
+        self.options = options if options is not None else HybridOptions()
+        self.escape = Escape(self.options.escape_after_s, v.speed_mps, self.dims,
+                             depth_limits=depth_limits, reach_m=self.lookahead_m)
 
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> HybridPlanner:
         """The flow planner of the scenario, wrapped by its cone layer, for its vehicle."""
         return cls(IFDSPlanner.from_scenario(scenario), scenario.planner.cone,
-                   vehicle=scenario.vehicle)
+                   vehicle=scenario.vehicle, options=opts if isinstance(
+                       opts := scenario.planner.options, HybridOptions) else None,
+                   depth_limits=scenario.depth_limits_m)
 
     def _bounding_radius(self, axes: np.ndarray, exps: np.ndarray) -> float:
         """:func:`~fluidnav.geometry.bounding_radius`, remembered per shape (it is the same
@@ -124,8 +152,9 @@ class HybridPlanner:
         return r
 
     def reset(self, seed: int | None = None) -> None:
-        """Back to ``track``; resets the base planner."""
+        """Back to ``track``; resets the base planner and the escape."""
         self.base.reset(seed)
+        self.escape.reset()
         self._mode = "track"
         self._evading = None
         self._side = None
@@ -277,6 +306,10 @@ class HybridPlanner:
     def plan(self, observation: Observation) -> Command:
         """The flow's proposal, overridden by the cone layer while a threat holds."""
         ob = observation
+        flow = getattr(self.base, "flow", None)
+        self.escape.goal(ob, flow if isinstance(flow, FlowParams) else FlowParams(speed=ob.speed))
+        if self.escape.subgoal is not None:
+            ob = replace(ob, goal=self.escape.subgoal)
         proposal = self.base.plan(ob)
         oset = ob.obstacles
         evasion = None

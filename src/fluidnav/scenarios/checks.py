@@ -90,26 +90,34 @@ def solid_gap(a: Obstacle, b: Obstacle, *, tol_m: float = 1e-6) -> float:
     >>> round(solid_gap(sphere((0.0, 0.0, 0.0), 1.0), cuboid((4.0, 0.0, 0.0), (1.0, 1.0, 1.0))), 9)
     2.0
     """
+    return _nearest_pair(a, b, tol_m)[0]
+
+
+def _nearest_pair(a: Obstacle, b: Obstacle, tol_m: float = 1e-6
+                  ) -> tuple[float, np.ndarray, np.ndarray]:
+    """The gap between two solids and a nearest pair of their points (on ``a``, on ``b``)."""
     x = np.asarray(a.center, dtype=np.float64)
+    y = x
     gap = math.inf
     for _ in range(500):
         y, dx = _project(b, x)
         if dx <= 0.0:
-            return 0.0
+            return 0.0, x, x
         x_new, dy = _project(a, y)
         if dy <= 0.0:
-            return 0.0
+            return 0.0, y, y
         gap = min(gap, dy)
         if float(np.linalg.norm(x_new - x)) < tol_m:
-            break
+            return gap, x_new, y
         x = x_new
-    return gap
+    return gap, x, y
 
 
 def gap_notes(scenario: Scenario, obstacles: Sequence[Obstacle] | None = None) -> list[str]:
     """One line for each pair of static obstacles whose solids leave a gap (> 0) that the
     vehicle cannot pass (narrower than it) or the planner will not (narrower than the vehicle
-    and its safety margin on both sides).
+    and its safety margin on both sides). A gap that a third solid fills (it crosses the line
+    between the pair's nearest points) is no gap and is not said.
     """
     sc = scenario
     obs = [(k, o) for k, o in enumerate(obstacles if obstacles is not None else sc.obstacles)
@@ -122,8 +130,11 @@ def gap_notes(scenario: Scenario, obstacles: Sequence[Obstacle] | None = None) -
             apart = math.dist(a.position_at(0.0), b.position_at(0.0))
             if apart - a.bounding_radius - b.bounding_radius >= planning:
                 continue
-            gap = solid_gap(a, b)
+            gap, x, y = _nearest_pair(a, b)
             if not 0.0 < gap < planning:
+                continue
+            line = x + np.linspace(0.0, 1.0, 9)[:, None] * (y - x)
+            if any(np.any(o.solid_distance(line) <= 0.0) for k, o in obs if k not in (ka, kb)):
                 continue
             names = f"{_name(ka, a)} and {_name(kb, b)}"
             if gap < width:
