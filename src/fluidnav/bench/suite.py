@@ -106,16 +106,22 @@ def _fmt(x: Any, nd: int = 2) -> str:
 
 
 def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
-    """The comparison as a Markdown table (one row per scenario and method)."""
-    head = ("| scenario | method | status | min clearance (m) | max yaw rate / limit (deg/s) "
-            "| max pitch rate / limit (deg/s) | path (m) | evade (s) |")
-    lines = [head, "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |"]
+    """The comparison as a Markdown table (one row per scenario and method).
+
+    ``min clearance`` is to the solids the obstacles name, ``envelope`` to their envelopes
+    (which contain the solids; the planner keeps its margin from them).
+    """
+    head = ("| scenario | method | status | min clearance (m) | envelope (m) "
+            "| max yaw rate / limit (deg/s) | max pitch rate / limit (deg/s) | path (m) "
+            "| evade (s) |")
+    lines = [head, "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for r in rows:
         pitch = (f"{r['max_abs_pitch_rate_dps']:.1f} / {r['pitch_rate_limit_dps']:.0f}"
                  if r["pitch_rate_limit_dps"] is not None else "–")
         status = r["status"] if r["status"] == "reached" else f"**{r['status']}**"
         lines.append(
             f"| {r['scenario']} | {r['method']} | {status} | {_fmt(r['min_clearance_m'])} "
+            f"| {_fmt(r.get('min_envelope_clearance_m'))} "
             f"| {r['max_abs_yaw_rate_dps']:.1f} / {r['yaw_rate_limit_dps']:.0f} | {pitch} "
             f"| {_fmt(r['path_length_m'], 1)} | {_fmt(r['evade_time_s'], 1)} |"
         )
@@ -125,27 +131,30 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
 def summary_table(rows: Sequence[dict[str, Any]]) -> str:
     """Many scenes per method in one row each: outcomes, clearance, path, the scenes that failed.
 
-    ``min clearance`` is the least over the scenes (and ``p5`` the 5th percentile of each
-    scene's minimum); ``path ratio`` is the median of path length over the straight line, of
-    the scenes reached.
+    ``min clearance`` is the least over the scenes, to the solids (and ``p5`` the 5th
+    percentile of each scene's minimum), ``min envelope`` the least to the envelopes;
+    ``path ratio`` is the median of path length over the straight line, of the scenes reached.
     """
-    head = ("| method | scenes | reached | collided | timeout | min clearance (m) "
-            "| p5 clearance (m) | median path ratio | not reached |")
-    lines = [head, "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+    head = ("| method | scenes | reached | collided | stalled | timeout | min clearance (m) "
+            "| p5 clearance (m) | min envelope (m) | median path ratio | not reached |")
+    lines = [head, "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for method in dict.fromkeys(r["method"] for r in rows):
         rr = [r for r in rows if r["method"] == method]
         status = [r["status"] for r in rr]
         clear = np.array([r["min_clearance_m"] for r in rr
                           if r["min_clearance_m"] is not None], dtype=float)
+        env = np.array([r["min_envelope_clearance_m"] for r in rr
+                        if r.get("min_envelope_clearance_m") is not None], dtype=float)
         ratios = [r["path_length_ratio"] for r in rr
                   if r["status"] == "reached" and r["path_length_ratio"] is not None]
         bad = [str(r["scenario"]) for r in rr if r["status"] != "reached"]
         shown = ", ".join(bad[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
         lines.append(
             f"| {method} | {len(rr)} | {status.count('reached')} | {status.count('collided')} "
-            f"| {status.count('timeout')} "
+            f"| {status.count('stalled')} | {status.count('timeout')} "
             f"| {_fmt(float(clear.min()) if clear.size else None)} "
             f"| {_fmt(float(np.percentile(clear, 5)) if clear.size else None)} "
+            f"| {_fmt(float(env.min()) if env.size else None)} "
             f"| {_fmt(float(np.median(ratios)) if ratios else None, 3)} | {shown or '–'} |"
         )
     return "\n".join(lines) + "\n"
