@@ -129,7 +129,7 @@ class HybridPlanner:
         self._evading: str | None = None  # id of the obstacle being evaded
         self._side: np.ndarray | None = None  # the side it is passed on (unit, normal to r)
         self.options = options if options is not None else HybridOptions()
-        self.escape = Escape(self.options.escape_after_s, v.speed_mps, self.dims,
+        self.escape = Escape(self.options.escape_after_s, v, self.dims,
                              depth_limits=depth_limits, reach_m=self.lookahead_m)
 
     @classmethod
