@@ -161,6 +161,7 @@ def clutter_scene(
     n_obstacles: int | None = None,
     spread_m: tuple[float, float] = (3.0, 2.0),
     size_m: tuple[float, float] = (1.5, 8.0),
+    length_m: tuple[float, float] = (60.0, 150.0),
     base: Scenario | None = None,
 ) -> Scenario:
     """A static scene of 1 to 20 mixed, rotated shapes between a start and a goal 60-150 m apart.
@@ -174,7 +175,8 @@ def clutter_scene(
     vehicle's radius and the planner's safety margin) by at least the vehicle's turning radius
     and 2 m, so that it can turn away from whatever it heads for at either end; an obstacle
     that would not leave them so is drawn again. The vehicle starts heading for the goal;
-    ``t_max_s`` is four times the straight transit.
+    ``t_max_s`` is four times the straight transit. ``length_m``: the range of the start-goal
+    distance (shorter scenes hold the same shapes closer together).
 
     Examples
     --------
@@ -185,7 +187,7 @@ def clutter_scene(
     sc = base if base is not None else Scenario(vehicle=VehicleParams())
     grow = sc.vehicle.radius_m + sc.planner.safety_margin_m
     room = sc.vehicle.speed_mps / sc.vehicle.max_yaw_rate + 2.0  # the turning radius and 2 m
-    length = float(rng.uniform(60.0, 150.0))
+    length = float(rng.uniform(*length_m))
     start = np.array([0.0, 0.0, 20.0])
     goal = np.array([length, 0.0, 20.0 + float(rng.uniform(-5.0, 5.0))])
     k = int(rng.integers(1, 21)) if n_obstacles is None else n_obstacles
@@ -211,7 +213,16 @@ def clutter_scene(
     )
 
 
-def clutter_scenes(seed: int, count: int, **kw: Any) -> list[Scenario]:
-    """``count`` scenes of :func:`clutter_scene` from one seed."""
-    rng = np.random.default_rng(seed)
-    return [clutter_scene(rng, **kw) for _ in range(count)]
+def clutter_scenes(seed: int, count: int, *, first: int = 0, **kw: Any) -> list[Scenario]:
+    """Scenes ``first`` to ``first + count - 1`` of :func:`clutter_scene` for ``seed``.
+
+    Each scene draws from its own generator, seeded by ``(seed, index)``: scene ``i`` is the
+    same whichever scenes are drawn with it, and costs nothing to reach.
+
+    Examples
+    --------
+    >>> clutter_scenes(13, 1, first=7) == clutter_scenes(13, 8)[7:]
+    True
+    """
+    return [clutter_scene(np.random.default_rng((seed, i)), **kw)
+            for i in range(first, first + count)]
