@@ -46,6 +46,8 @@ SETTINGS = settings(
 
 def optimizer(dims: int = 3, **config: Any) -> RollingOptimizer:
     depth = config.pop("depth_limits", None)
+    config.setdefault("horizon_steps", 10)  # the prediction of scores() below
+    config.setdefault("step_s", 1.0)
     return RollingOptimizer(
         RollingConfig(**config), base=BASE, dims=dims, vehicle=VEH, depth_limits=depth,
     )
@@ -455,7 +457,7 @@ def test_two_dimensional() -> None:
     start, goal = np.zeros(2), np.array([100.0, 0.0])
     oset = ObstacleSet.from_obstacles([circle((20.0, 0.0), 5.0)])
     res = opt.optimize(start, 0.0, 0.0, goal, oset)
-    assert res.predicted.shape == (11, 2)
+    assert res.predicted.shape == (RollingConfig().horizon_steps + 1, 2)
     assert res.params.tau in (-1.0, 1.0)
     assert set(np.unique(res.evaluated[:, 2])) == {-1.0, 1.0}
     # both sides; refined in rho0 and sigma0 only (steps off the bounds are not taken)
@@ -520,7 +522,7 @@ def test_standing_point_is_passed_in_2d() -> None:
     opt = RollingOptimizer(RollingConfig(), base=BASE, dims=2, vehicle=VEH)
     oset = ObstacleSet.from_obstacles([circle((50.0, 0.0), 10.0)])
     goal = np.array([100.0, 0.0])
-    flown, feasible = fly(opt, np.zeros(2), goal, oset, 100)
+    flown, feasible = fly(opt, np.zeros(2), goal, oset, 250)  # 0.75-m steps
     assert np.linalg.norm(flown[-1] - goal) < 1e-9
     assert all(feasible)
     assert oset.gamma(flown).min() >= 1.0

@@ -16,6 +16,7 @@ from fluidnav.errors import ScenarioError
 from fluidnav.flow import FlowParams
 from fluidnav.obstacles import SHAPES_2D, SHAPES_3D
 from fluidnav.planners.base import PLANNERS
+from fluidnav.planners.hybrid import HybridOptions
 from fluidnav.rolling import RollingConfig
 from fluidnav.scenarios import (
     DEFAULT_SCENARIO,
@@ -211,7 +212,7 @@ def test_defaults_come_from_the_dataclasses() -> None:
     sc = scenario_from_data(copy.deepcopy(MINIMAL)).scenario
     assert sc.vehicle == VehicleParams()
     assert sc.sensor == SensorConfig()
-    assert sc.planner == PlannerConfig()
+    assert sc.planner == PlannerConfig(options=HybridOptions())  # the default planner's own
     assert sc.planner.rolling == RollingConfig()
     assert sc.planner.cone == ConeConfig()
     assert sc.tracker == TrackerConfig()
