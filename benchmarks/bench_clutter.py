@@ -6,7 +6,7 @@ a start and a goal 60-150 m apart) with
 - ``default``: the default planner and vehicle (hybrid + rolling + MPC, kinematic vehicle);
 - ``ifds-fixed``: the plain IFDS with fixed coefficients (rho0 = sigma0 = 1), no escape, on
   the same kinematic vehicle;
-- ``ifds-fixed, point``: the same flow followed exactly by the point vehicle (the plain flow
+- ``ifds-fixed/point``: the same flow followed exactly by the point vehicle (the plain flow
   itself: where it stalls the point stops dead);
 
 and prints, per method, the counts of reached / collided / stalled / timeout and the least
@@ -14,7 +14,8 @@ clearance to the solids and to the envelopes over all scenes (``fluidnav.bench.s
 summary table), then the failed scenes with their reasons.
 
 Run: .venv/bin/python benchmarks/bench_clutter.py [--scenes 2000] [--seed 13] [--workers 2]
-(about 2 hours on 2 cores for the 2000 scenes).
+[--methods default,ifds-fixed,ifds-fixed/point]. The default planner takes about 1 s of CPU
+a scene, the other two less: the 2000 scenes take the better part of an hour on 2 cores.
 """
 
 from __future__ import annotations
@@ -31,14 +32,14 @@ from fluidnav.scenarios.generate import clutter_scenes
 from fluidnav.sim.config import Scenario
 from fluidnav.sim.episode import run_episode
 
-METHODS = ("default", "ifds-fixed", "ifds-fixed, point")
+METHODS = ("default", "ifds-fixed", "ifds-fixed/point")
 
 
 def scenario_for(sc: Scenario, method: str) -> Scenario:
     """The scene as ``method`` runs it."""
     if method == "default":
         return sc
-    if method == "ifds-fixed, point":
+    if method == "ifds-fixed/point":
         sc = replace(sc, vehicle=replace(sc.vehicle, model="point"))
     return with_method(sc, "ifds-fixed")
 
@@ -56,8 +57,13 @@ def main() -> None:
     ap.add_argument("--scenes", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--methods", default=",".join(METHODS),
+                    help=f"comma-separated, of: {', '.join(METHODS)}")
     args = ap.parse_args()
-    jobs = [(args.seed, i, m) for m in METHODS for i in range(args.scenes)]
+    methods = [m.strip() for m in args.methods.split(",")]
+    if unknown := [m for m in methods if m not in METHODS]:
+        ap.error(f"--methods: unknown {', '.join(unknown)}")
+    jobs = [(args.seed, i, m) for m in methods for i in range(args.scenes)]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = list(pool.map(run, jobs, chunksize=4))
