@@ -100,4 +100,5 @@ def test_every_extra_is_used_by_the_code(extra: str) -> None:
         modules = by_dist.get(dist)
         if modules is None:
             pytest.skip(f"{dist} is not installed here")
-        assert {m.lower() for m in modules} & {u.lower() for u in used}, f"[{extra}]: no module of {dist} ({modules}) is imported"
+        lowered = {u.lower() for u in used}
+        assert {m.lower() for m in modules} & lowered, f"[{extra}]: no module of {dist} ({modules}) is imported"

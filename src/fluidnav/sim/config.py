@@ -20,6 +20,7 @@ from ..vehicles.params import VehicleParams
 from .currents import ConstantCurrent, GriddedCurrent, ProfileCurrent
 
 __all__ = [
+    "STALL_PROGRESS_M",
     "VehicleParams",
     "SensorConfig",
     "RollingConfig",
@@ -28,6 +29,10 @@ __all__ = [
     "TrackerConfig",
     "Scenario",
 ]
+
+
+STALL_PROGRESS_M = 1.0
+"""Progress, m: coming this much nearer to the current goal than ever before."""
 
 
 def _require(ok: bool, where: str, what: str, got: object) -> None:
@@ -57,7 +62,8 @@ class Scenario:
     controller (tracker or autopilots) every ``dt_control_s`` (each None: every step, and the
     controller with the planner). ``current`` is the ocean current
     (:mod:`fluidnav.sim.currents`); ``current_mps``, a uniform vector, is the older spelling
-    of a constant one.
+    of a constant one. The episode ends ``stalled`` when the vehicle has come no
+    nearer to its current goal (by :data:`STALL_PROGRESS_M`) for ``stall_s``.
     """
 
     name: str = "scenario"
@@ -67,6 +73,7 @@ class Scenario:
     dt_plan_s: float | None = None
     dt_control_s: float | None = None
     t_max_s: float = 300.0
+    stall_s: float = 90.0
     seed: int = 0
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     start: tuple[float, ...] = (0.0, 0.0, 10.0)
@@ -91,6 +98,7 @@ class Scenario:
                  list(self.goal))
         _finite_pos("dt_s", self.dt_s)
         _finite_pos("t_max_s", self.t_max_s)
+        _finite_pos("stall_s", self.stall_s)
         _finite_pos("goal.tolerance_m", self.goal_tolerance_m)
         if self.dims == 3:
             for where, point in (("start.position_m", self.start),
