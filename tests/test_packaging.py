@@ -101,4 +101,5 @@ def test_every_extra_is_used_by_the_code(extra: str) -> None:
         if modules is None:
             pytest.skip(f"{dist} is not installed here")
         lowered = {u.lower() for u in used}
-        assert {m.lower() for m in modules} & lowered, f"[{extra}]: no module of {dist} ({modules}) is imported"
+        assert {m.lower() for m in modules} & lowered, (
+            f"[{extra}]: no module of {dist} ({modules}) is imported")
