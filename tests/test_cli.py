@@ -471,14 +471,15 @@ def test_compare_random_encounters_summary() -> None:
                                   "ifds,hybrid", "--workers", "1", "--dims", "2"])
     assert res.exit_code == 0, res.output
     lines = res.output.strip().splitlines()
-    assert lines[0].startswith("| method | scenes | reached | collided | timeout |")
+    assert lines[0].startswith("| method | scenes | reached | collided | stalled | timeout |"
+                               " min clearance (m) |")
     rows = [ln.split("|")[1:-1] for ln in lines[2:]]
     assert [r[0].strip() for r in rows] == ["ifds", "hybrid"]
     for r in rows:
-        scenes, reached, collided, timeout = (int(c) for c in r[1:5])
-        assert scenes == 3 and reached + collided + timeout == 3
+        scenes, reached, collided, stalled, timeout = (int(c) for c in r[1:6])
+        assert scenes == 3 and reached + collided + stalled + timeout == 3
     hybrid = rows[1]
-    assert int(hybrid[2]) == 3 and float(hybrid[5]) > 0  # all reached, clear
+    assert int(hybrid[2]) == 3 and float(hybrid[6]) > 0  # all reached, clear of the solids
 
 
 # -- machine-readable output ---------------------------------------------------------------------

@@ -33,6 +33,7 @@ def _reference_scenario(case: dict) -> Scenario:
     )
     return Scenario(
         name="reference", dims=dims, dt_s=p["dt"], t_max_s=p["dt"] * p["max_steps"],
+        stall_s=2.0 * p["dt"] * p["max_steps"],  # the point model has no stall rule: run it out
         vehicle=VehicleParams(model="point", speed_mps=p["U"], radius_m=0.0),
         start=tuple(case["start"]), goal=tuple(case["goal"]), goal_tolerance_m=p["tol"],
         sensor=SensorConfig(range_m=1e5),
