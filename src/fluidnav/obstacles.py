@@ -114,6 +114,9 @@ class Obstacle:
         The user's parameters of the solid (radius, height, ...).
     id : str
         A name for messages, plots and metrics.
+    known : bool
+        Charted: a static obstacle the planner is given from the start, whatever its sensor
+        sees (``known: true`` in a scenario file).
 
     Examples
     --------
@@ -132,6 +135,7 @@ class Obstacle:
     shape: str = "superquadric"
     solid: tuple[tuple[str, Any], ...] = ()
     id: str = ""
+    known: bool = False
     _rot: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -167,6 +171,10 @@ class Obstacle:
             math.isfinite(self.appear_at) and self.appear_at >= 0.0
         ):
             raise ObstacleError(f"{where}.appear_at: must be finite and >= 0, got {self.appear_at}")
+        if self.known and (traj is not None or any(v != 0.0 for v in vel)
+                           or self.appear_at is not None):
+            raise ObstacleError(f"{where}.known: only a static obstacle that exists from the "
+                                "start can be charted (no velocity, trajectory or appear_at)")
         object.__setattr__(self, "center", center)
         object.__setattr__(self, "semi_axes", axes)
         object.__setattr__(self, "exponents", exps)

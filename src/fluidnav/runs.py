@@ -2,7 +2,10 @@
 
 A run directory holds ``trajectory.csv`` (one row per step, :data:`TRAJECTORY_COLUMNS` then the
 vehicle model's own columns), ``guidance.csv`` (the guidance point while evading),
-``metrics.json``, ``scenario.yaml`` (the scenario as run) and the pictures the CLI adds, plus
+``metrics.json``, ``scenario.yaml`` (the scenario as run), with a sensor that records what it
+perceived (the sonar) ``tracks.csv`` (:data:`TRACK_COLUMNS`: its tracks, ping by ping, beside
+the truth) and ``returns.csv`` (:data:`RETURN_COLUMNS`: the returns of a ping a second), and
+the pictures the CLI adds, plus
 the marker :data:`MARKER`, which lists the files fluidnav wrote there. The marker is what lets
 ``fluidnav demo`` re-run into its own directory: a directory is replaced only when everything in
 it is listed in its marker, and never when it holds anything fluidnav did not write.
@@ -42,6 +45,7 @@ import numpy as np
 
 from .errors import FluidnavError, OutputError, ScenarioError
 from .scenarios.dump import dump_yaml
+from .sensing.record import RETURN_COLUMNS, TRACK_COLUMNS
 from .sim.result import MODES, EpisodeResult
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -52,7 +56,12 @@ __all__ = [
     "RUN_FILES",
     "TRAJECTORY_COLUMNS",
     "GUIDANCE_COLUMNS",
+    "SENSING_FILES",
+    "TRACK_COLUMNS",
+    "RETURN_COLUMNS",
     "trajectory_csv",
+    "tracks_csv",
+    "returns_csv",
     "guidance_csv",
     "write_trajectory",
     "check_out_dir",
@@ -72,6 +81,9 @@ TRAJECTORY_COLUMNS = (
 """The columns every ``trajectory.csv`` starts with; a vehicle model adds its own after them."""
 
 GUIDANCE_COLUMNS = ("t_s", "target_x_m", "target_y_m", "target_z_m", "threat")
+
+SENSING_FILES = ("tracks.csv", "returns.csv")
+"""What :func:`write_run` adds when the sensor recorded its perception."""
 
 
 # -- writing the trajectory ---------------------------------------------------------------------
@@ -108,6 +120,24 @@ def guidance_csv(result: EpisodeResult) -> str:
         w.writerow([repr(float(result.t[j]))] + [repr(float(x)) for x in tgt]
                    + [ids[int(result.threat[j])]])
     return buf.getvalue()
+
+def tracks_csv(result: EpisodeResult) -> str:
+    """The perception's tracks as CSV text (:data:`TRACK_COLUMNS`); header only without."""
+    from .sensing.record import tracks_csv as text
+
+    return text(result.sensing, _obstacle_ids(result.scenario), result.dims)
+
+
+def returns_csv(result: EpisodeResult) -> str:
+    """The recorded returns as CSV text (:data:`RETURN_COLUMNS`); header only without."""
+    from .sensing.record import returns_csv as text
+
+    return text(result.sensing, _obstacle_ids(result.scenario), result.dims)
+
+
+def _obstacle_ids(scenario: Scenario) -> list[str]:
+    return [o.id or f"obstacle{k}" for k, o in enumerate(scenario.obstacles)]
+
 
 def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
     """Write ``trajectory.csv`` and ``guidance.csv`` into ``directory``."""
@@ -262,7 +292,8 @@ def write_run(
     Returns
     -------
     list of Path
-        The files written, in :data:`RUN_FILES` order.
+        The files written, in :data:`RUN_FILES` order, then :data:`SENSING_FILES` when the
+        sensor recorded its perception.
 
     Raises
     ------
@@ -280,6 +311,9 @@ def write_run(
         "metrics.json": metrics_json(metrics),
         "scenario.yaml": dump_yaml(dict(run_dict)),
     }
+    if result.sensing is not None:
+        texts["tracks.csv"] = tracks_csv(result)
+        texts["returns.csv"] = returns_csv(result)
     try:
         d.mkdir(parents=True, exist_ok=True)
         old = _read_marker(d)
@@ -497,7 +531,25 @@ def load_run(run_dir: str | Path, *, scenario: Scenario | None = None) -> Episod
         threat=threat,
         planning_s=np.full(n, np.nan),
         extra=extra,
+        sensing=_load_sensing(root, scenario),
     )
+
+
+def _load_sensing(root: Path, scenario: Scenario) -> Any:
+    """The perception's record from ``tracks.csv`` and ``returns.csv``, or None without them."""
+    tpath, rpath = root / "tracks.csv", root / "returns.csv"
+    if not tpath.exists():
+        return None
+    from .sensing.record import read_record
+
+    texts: list[str | None] = []
+    for path in (tpath, rpath):
+        try:
+            texts.append(path.read_text(encoding="utf-8") if path.exists() else None)
+        except (OSError, UnicodeDecodeError) as exc:
+            raise OutputError(f"{path}: cannot be read ({exc.__class__.__name__})") from None
+    return read_record(texts[0] or "", texts[1], _obstacle_ids(scenario), scenario.dims,
+                       (str(tpath), str(rpath)))
 
 
 def _load_scenario(path: Path) -> Scenario:

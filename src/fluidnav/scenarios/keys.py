@@ -56,7 +56,7 @@ from ..errors import FluidnavError, ScenarioError
 from ..flow import FlowParams
 from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
-from ..sim.config import SensorConfig
+from ..sensing import SensorConfig, SensorParams
 from ..tracking import TrackerConfig
 from ..vehicles.params import VehicleParams
 
@@ -159,9 +159,15 @@ KEYS: dict[type, dict[str, FileKey]] = {
         "pitch_time_constant_s": FileKey("pitch_time_constant_s", "First-order lag of the pitch "
                                          "rate behind its command, s.", constraints=_TIME),
     },
+    SensorParams: {
+        "model": FileKey("model", "Sensor model: 'ideal' (every obstacle within range, as it "
+                         "is) or 'sonar' (a forward-looking sonar and the perception behind "
+                         "it), or another registered model."),
+        "range_m": FileKey("range_m", "Sensor range, m: the ideal sensor gives the planner "
+                           "every obstacle once it exists and lies within this distance; the "
+                           "sonar sees no farther.", constraints=_POS),
+    },
     SensorConfig: {
-        "range_m": FileKey("range_m", "Sensor range, m: the planner knows an obstacle once it "
-                           "exists and lies within this distance.", constraints=_POS),
         "velocity_noise_mps": FileKey("velocity_noise_mps", "Standard deviation of the noise on "
                                       "each sensed velocity component, m/s.",
                                       constraints={"ge": 0, "le": 1e3}),
@@ -400,6 +406,12 @@ def section_fields(cls: type, hook: SectionHook | None = None) -> dict[str, Any]
             continue
         if fk.flatten:
             fields.update(section_fields(type(default)))
+            continue
+        if dataclasses.is_dataclass(default):  # a nested section of its own dataclass
+            sub = section_model(type(default), f"{cls.__name__}_{fname}",
+                                fk.description or f"{cls.__name__}.{fname}.")
+            fields[fk.key] = (sub, Field(default_factory=_factory(sub),
+                                         description=fk.description))
             continue
         ftype = _file_type(hints[fname], fk)
         dflt = file_default(default, fk)

@@ -32,7 +32,8 @@ from .. import obstacles as _obs
 from ..errors import FluidnavError, ScenarioError
 from ..obstacles import SHAPES_2D, SHAPES_3D, Obstacle
 from ..planners.base import PLANNERS, PlannerConfig
-from ..sim.config import Scenario, SensorConfig, TrackerConfig
+from ..sensing import SENSORS
+from ..sim.config import Scenario, TrackerConfig
 from ..vehicles import VEHICLES
 from . import keys as K
 from . import schema as S
@@ -239,6 +240,11 @@ def _vehicle(m: S.ScenarioModel) -> Any:
     return K.section_from_model(cls.Params, m.vehicle, "vehicle")
 
 
+def _sensor(m: S.ScenarioModel) -> Any:
+    cls = SENSORS.get(m.sensor.model)
+    return K.section_from_model(cls.Params, m.sensor, "sensor")
+
+
 def _planner(m: S.ScenarioModel) -> PlannerConfig:
     p: Any = m.planner
     if p.name not in PLANNERS:
@@ -283,6 +289,7 @@ def _build_obstacle(k: int, o: Any, dims: int) -> Obstacle:
         "velocity": tuple(o.velocity_mps) if o.velocity_mps is not None else (),
         "trajectory": tuple(tuple(r) for r in traj) if traj is not None else None,
         "appear_at": o.appear_at_s,
+        "known": o.known,
     }
     try:
         match o.shape:
@@ -397,7 +404,7 @@ def to_scenario(m: S.ScenarioModel) -> Scenario:
         goal_tolerance_m=m.goal.tolerance_m,
         waypoints=tuple(tuple(w) for w in m.waypoints_m),
         depth_limits_m=depth_limits,
-        sensor=K.section_from_model(SensorConfig, m.sensor, "sensor"),
+        sensor=_sensor(m),
         current_mps=tuple(m.current_mps) if m.current_mps is not None else None,
         planner=planner,
         tracker=K.section_from_model(TrackerConfig, m.tracker, "tracker"),

@@ -70,10 +70,13 @@ def show(v: Any, limit: int = 60) -> str:
 
 
 def _is_tag(loc: tuple[int | str, ...], i: int) -> bool:
-    """Is ``loc[i]`` the tag of a tagged union (``obstacles[k].<shape>``, ``vehicle.<model>``)?"""
+    """Is ``loc[i]`` the tag of a tagged union (``obstacles[k].<shape>``, ``vehicle.<model>``,
+    ``sensor.<model>``)?"""
     item = loc[i]
     if i >= 2 and loc[i - 2] == "obstacles" and isinstance(loc[i - 1], int):
         return item in S.SHAPE_MODELS
+    if i == 1 and loc[0] == "sensor":
+        return item in S.SENSOR_MODELS
     return i == 1 and loc[0] == "vehicle" and item in S.VEHICLE_MODELS
 
 
@@ -98,6 +101,8 @@ def _unwrap_model(annotation: Any) -> Any:
             return S.SHAPE_MODELS
         if arg is S.VEHICLE_MODELS.get("kinematic"):
             return S.VEHICLE_MODELS
+        if arg is S.SENSOR_MODELS.get("ideal"):
+            return S.SENSOR_MODELS
         found = _unwrap_model(arg)
         if found is not None:
             return found
@@ -184,12 +189,13 @@ def _describe(err: Any, root: Any = None, prefix: str = "") -> str:
     if kind == "string_pattern_mismatch":
         rule = _NAME_RULE if path == "name" else "a single line without control characters"
         return f"{path}: must be {rule}{got}"
-    if kind == "union_tag_invalid" and (path == "vehicle" or loc[:1] == ("vehicle",)):
-        models = ", ".join(S.VEHICLE_MODELS)
+    section = str(loc[0]) if loc else path
+    if kind == "union_tag_invalid" and section in ("vehicle", "sensor") and not prefix:
+        models = ", ".join(S.TAGGED[section][1])
         tag = value.get("model") if isinstance(value, dict) else ctx.get("tag")
         if not isinstance(tag, str):
-            return f"vehicle.model: must be a model name (one of {models}), got {show(tag)}"
-        return f"vehicle.model: unknown model {show(tag)} (one of {models})"
+            return f"{section}.model: must be a model name (one of {models}), got {show(tag)}"
+        return f"{section}.model: unknown model {show(tag)} (one of {models})"
     if kind == "union_tag_invalid":
         shapes = ", ".join(S.SHAPE_MODELS)
         tag = value.get("shape") if isinstance(value, dict) else ctx.get("tag")

@@ -26,7 +26,8 @@ from .. import obstacles as _obs
 from ..cones import ConeConfig
 from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
-from ..sim.config import Scenario, SensorConfig
+from ..sensing import SENSORS, SensorParams
+from ..sim.config import Scenario
 from ..tracking import TrackerConfig
 from ..vehicles import VEHICLES, VehicleParams
 from .keys import (
@@ -54,6 +55,7 @@ __all__ = [
     "StartModel",
     "GoalModel",
     "SensorModel",
+    "SENSOR_MODELS",
     "PlannerModel",
     "RollingModel",
     "ConeModel",
@@ -162,7 +164,29 @@ class GoalModel(_Strict):
     )
 
 
-SensorModel = section_model(SensorConfig, "SensorModel", "What the planner can see (SPEC 10).")
+def _sensor_model(name: str) -> type[Strict]:
+    cls = SENSORS.get(name)
+    doc = (cls.__doc__ or name).strip().splitlines()[0]
+    return section_model(
+        cls.Params, f"SensorModel_{name.replace('-', '_')}", f"The sensor: {doc}",
+        model=(Literal[name], Field(name, description=KEYS[SensorParams]["model"].description)),
+    )
+
+
+SENSOR_MODELS: dict[str, type[Strict]] = {n: _sensor_model(n) for n in SENSORS.names()}
+"""The ``sensor`` section of each registered model, generated from its parameter class."""
+
+
+def _sensor_tag(v: Any) -> str:
+    model = v.get("model", "ideal") if isinstance(v, dict) else getattr(v, "model", None)
+    return model if isinstance(model, str) else "?"
+
+
+SensorModel: Any = Annotated[
+    Union[tuple(Annotated[m, Tag(n)] for n, m in SENSOR_MODELS.items())],  # noqa: UP007
+    Discriminator(_sensor_tag),
+]
+"""The ``sensor`` section: one of :data:`SENSOR_MODELS`, chosen by its ``model`` key."""
 RollingModel = section_model(
     RollingConfig, "RollingModel", "Rolling optimisation of the response coefficients (SPEC 5)."
 )
@@ -171,7 +195,7 @@ TrackerModel = section_model(TrackerConfig, "TrackerModel", "Guidance and tracki
 
 SECTION_DATACLASSES: dict[str, type] = {
     "vehicle": VehicleParams,
-    "sensor": SensorConfig,
+    "sensor": SensorParams,
     "planner": PlannerConfig,
     "planner.rolling": RollingConfig,
     "planner.cone": ConeConfig,
@@ -207,6 +231,11 @@ class _ObstacleBase(_Strict):
     appear_at_s: float | None = Field(
         None, ge=0, le=MAX_M,
         description="Time before which the obstacle does not exist (a sudden obstacle), s.",
+    )
+    known: bool = Field(
+        False,
+        description="Charted: the planner knows this obstacle from the start, whatever its "
+        "sensor sees (static ones only, existing from t = 0).",
     )
 
 
@@ -421,8 +450,10 @@ class ScenarioModel(_Strict):
         None,
         description="Optional [min, max] depth the vehicle must keep, m (3-D only).",
     )
-    sensor: SensorModel = Field(  # type: ignore[valid-type]
-        default_factory=_factory(SensorModel), description="What the planner can see (SPEC 10)."
+    sensor: SensorModel = Field(
+        default_factory=_factory(SENSOR_MODELS["ideal"]),
+        description="What the planner can see (SPEC 10): its 'model' key chooses the other "
+        "keys.",
     )
     current_mps: Annotated[list[Speed], Field(min_length=2, max_length=3)] | None = Field(
         None, description="Optional uniform ocean current [vx, vy(, vz)], m/s."
@@ -451,6 +482,7 @@ class ScenarioModel(_Strict):
 TAGGED: dict[str, tuple[str, dict[str, Any]]] = {
     "obstacles": ("shape", SHAPE_MODELS),
     "vehicle": ("model", VEHICLE_MODELS),
+    "sensor": ("model", SENSOR_MODELS),
 }
 """The tagged unions of the file: where they are, their tag key and their models by tag."""
 

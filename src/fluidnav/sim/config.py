@@ -15,11 +15,13 @@ from ..flow import FlowParams
 from ..obstacles import Obstacle
 from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
+from ..sensing import SensorConfig, SensorParams
 from ..tracking import TrackerConfig
 from ..vehicles.params import VehicleParams
 
 __all__ = [
     "VehicleParams",
+    "SensorParams",
     "SensorConfig",
     "RollingConfig",
     "ConeConfig",
@@ -39,22 +41,15 @@ def _finite_pos(where: str, value: float) -> None:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class SensorConfig:
-    """What the planner can see (SPEC 10)."""
-
-    range_m: float = 60.0
-    velocity_noise_mps: float = 0.0
-    position_noise_m: float = 0.0
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
 class Scenario:
     """One episode's world, vehicle, mission and methods.
 
     Positions are NED metres with length ``dims`` (2 or 3). ``heading`` and ``pitch`` in rad.
     The vehicle integrates every ``dt_s``; the planner runs every ``dt_plan_s`` and the
     controller (tracker or autopilots) every ``dt_control_s`` (each None: every step, and the
-    controller with the planner).
+    controller with the planner). ``sensor`` is the parameters of a registered sensor model
+    (:data:`~fluidnav.sensing.SENSORS`: the ideal :class:`~fluidnav.sensing.SensorConfig` by
+    default, or :class:`~fluidnav.sensing.SonarConfig`).
     """
 
     name: str = "scenario"
@@ -73,7 +68,7 @@ class Scenario:
     goal_tolerance_m: float = 1.0
     waypoints: tuple[tuple[float, ...], ...] = ()
     depth_limits_m: tuple[float, float] | None = None
-    sensor: SensorConfig = field(default_factory=SensorConfig)
+    sensor: SensorParams = field(default_factory=SensorConfig)
     current_mps: tuple[float, ...] | None = None
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)

@@ -1,8 +1,10 @@
 """The episode loop (SPEC 11): sense, plan, guide, track, move, record, until an end.
 
-Everything random draws from one ``numpy.random.Generator`` seeded by the scenario (or the
-``seed`` argument), so the same scenario and seed give the same trajectory to the bit. Only
-``planning_s`` (wall time) differs between runs.
+Every planning cycle the scenario's sensor (:mod:`fluidnav.sensing`: ``ideal`` or ``sonar``)
+says what the vehicle knows, looking at the truth (:class:`~.world.World`), and the planner
+plans on that. Everything random draws from one ``numpy.random.Generator`` seeded by the
+scenario (or the ``seed`` argument), so the same scenario and seed give the same trajectory to
+the bit. Only ``planning_s`` (wall time) differs between runs.
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ import numpy as np
 from .. import tracking
 from ..geometry import FloatArray
 from ..guidance import TurnCommitment, los_angles_fast
-from ..obstacles import C_CENTER, C_VEL, ObstacleSet
+from ..obstacles import ObstacleSet
 from ..planners.base import Command, Observation, make_planner
+from ..sensing import SensorConfig, make_sensor
+from ..sensing.ideal import observe as _observe
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import Navigation, make_vehicle
 from .config import Scenario
@@ -38,23 +42,15 @@ def make_tracker(scenario: Scenario) -> RateTracker | MPCTracker:
 def observe(
     world: World, position: FloatArray, t: float, scenario: Scenario, rng: np.random.Generator
 ) -> tuple[ObstacleSet, np.ndarray]:
-    """What the sensor reports at ``t`` (SPEC 10): planning envelopes within range, with noise.
+    """What the ideal sensor reports at ``t`` (SPEC 10): planning envelopes within range, with
+    noise (:func:`fluidnav.sensing.ideal.observe`; the loop asks the scenario's sensor).
 
     Returns the set and, for each of its rows, the obstacle's index in the scenario.
     """
-    s = scenario.sensor
-    idx = world.within(position, t, s.range_m)
-    oset = world.planning_set(idx, t)
-    if len(idx) and (s.position_noise_m > 0 or s.velocity_noise_mps > 0):
-        d = scenario.dims
-        data = oset.data
-        if s.position_noise_m > 0:
-            data[:, C_CENTER : C_CENTER + d] += rng.normal(0.0, s.position_noise_m, (len(idx), d))
-        if s.velocity_noise_mps > 0:
-            moving = np.any(data[:, C_VEL : C_VEL + d] != 0.0, axis=1)
-            noise = rng.normal(0.0, s.velocity_noise_mps, (len(idx), d))
-            data[moving, C_VEL : C_VEL + d] += noise[moving]
-    return oset, idx
+    params = scenario.sensor
+    if not isinstance(params, SensorConfig):
+        params = SensorConfig(range_m=params.range_m)
+    return _observe(world, position, t, params, scenario.dims, rng)
 
 
 def _depth_guard(theta_d: float, z: float, limits: tuple[float, float] | None) -> float:
@@ -99,6 +95,7 @@ class _Episode:
         veh = sc.vehicle
         self.rng = np.random.default_rng(seed)
         self.world = World(sc.obstacles, sc.dims, grow_m=veh.radius_m + sc.planner.safety_margin_m)
+        self.sensor = make_sensor(sc.sensor, dims=sc.dims, grow_m=self.world.grow_m)
         self.planner = make_planner(sc)
         self.planner.reset(seed=seed)
         self.vehicle = make_vehicle(veh, sc.dims)
@@ -119,7 +116,8 @@ class _Episode:
     def plan(self, t: float, nav: Navigation, rec: _Record, j: int) -> Command:
         """Sense and plan at ``t``; the command is recorded for sample ``j``."""
         sc = self.scenario
-        oset, self.known_idx = observe(self.world, nav.position, t, sc, self.rng)
+        sensed = self.sensor.sense(self.world, nav, t, self.rng)
+        oset, self.known_idx = sensed.obstacles, sensed.index
         cmd = self.planner.plan(Observation(
             t=t, position=nav.position.copy(), velocity=nav.velocity, heading=nav.heading,
             pitch=nav.pitch, speed=nav.speed, goal=self.route[self.wp], obstacles=oset,
@@ -245,5 +243,5 @@ def _result(sc: Scenario, status: str, ep: _Episode, rec: _Record, t_arr: FloatA
         clearance=rec.clearance[:m].copy(), nearest=rec.nearest[:m].copy(),
         target=rec.target[:m].copy(), threat=rec.threat[:m].copy(),
         planning_s=rec.planning[:m].copy(), infeasible_cycles=ep.infeasible,
-        extra=ep.vehicle.columns(rec.states[:m]),
+        extra=ep.vehicle.columns(rec.states[:m]), sensing=ep.sensor.record(),
     )

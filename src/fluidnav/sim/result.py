@@ -43,6 +43,9 @@ class EpisodeResult:
     extra : dict of str to (n,) arrays
         The vehicle model's own columns, keyed by their ``trajectory.csv`` names (with units:
         ``delta_r_deg``, ``rpm``, ...); empty for the kinematic and point models.
+    sensing : SensingRecord or None
+        What the sensor's perception recorded (:class:`fluidnav.sensing.SensingRecord`: the
+        sonar's tracks and some of its returns); None for the ideal sensor.
     """
 
     scenario: Scenario
@@ -62,6 +65,7 @@ class EpisodeResult:
     planning_s: FloatArray
     infeasible_cycles: int = 0
     extra: dict[str, FloatArray] = field(default_factory=dict)
+    sensing: Any = None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])

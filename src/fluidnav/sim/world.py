@@ -76,6 +76,10 @@ class World:
     obstacles : tuple of Obstacle
     planning : tuple of Obstacle
         The planning envelopes, each containing every point within ``grow_m`` of its obstacle.
+    known : ndarray of int
+        The charted obstacles (``known: true``), in increasing index order.
+
+    A World is the :class:`~fluidnav.sensing.WorldView` the episode loop hands its sensor.
     """
 
     def __init__(self, obstacles: Sequence[Obstacle], dims: int, grow_m: float = 0.0) -> None:
@@ -96,6 +100,8 @@ class World:
         moving = [k for k, o in enumerate(self.obstacles) if o.is_moving]
         self.moving = np.array(moving, dtype=np.int64)
         self.static = np.setdiff1d(np.arange(n), self.moving).astype(np.int64)
+        self.known = np.array([k for k, o in enumerate(self.obstacles) if o.known],
+                              dtype=np.int64)
         self._tree = None
         if len(self.static):
             from scipy.spatial import cKDTree  # imported on use: scipy costs ~0.2 s to load
@@ -170,6 +176,14 @@ class World:
         self._update(t)
         return ObstacleSet(
             np.ascontiguousarray(self._grown[index]), self.dims,
+            tuple(self.ids[i] for i in index),
+        )
+
+    def true_set(self, index: np.ndarray, t: float) -> ObstacleSet:
+        """The true envelopes ``index`` at time ``t`` as an ObstacleSet."""
+        self._update(t)
+        return ObstacleSet(
+            np.ascontiguousarray(self._true[index]), self.dims,
             tuple(self.ids[i] for i in index),
         )
 
