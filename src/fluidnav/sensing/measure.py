@@ -31,7 +31,7 @@ from ..geometry import FloatArray
 from .kalman import _inv_small
 
 __all__ = [
-    "MAX_DEPTH_M", "centres", "associate", "measure_tracks", "box_gaps",
+    "MAX_DEPTH_M", "centres", "associate", "measure_tracks", "box_gaps", "unsupported",
     "grow_envelopes",
     "free_space",
 ]
@@ -252,6 +252,41 @@ def box_gaps(points: FloatArray, slot: np.ndarray, which: np.ndarray, yaw: Float
         if k >= 0 and which[k]:
             out[i] = _box_distance(points[i], math.cos(yaw[k]), math.sin(yaw[k]), lo[k],
                                    hi[k], d)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def unsupported(points: FloatArray, slot: np.ndarray, check: np.ndarray, origin: FloatArray,
+                az_step: float, gap_m: float, least: int) -> np.ndarray:  # pragma: no cover
+    """Which of the returns flagged by ``check`` have fewer than ``least`` other returns of
+    their track within ``gap_m`` plus 1.5 beam spacings at their range.
+
+    A return outside a resting track's box grows the box only with that support from the
+    same ping: a surface shows itself in neighbouring beams, a false return next to it does
+    not; and since the support must come from the surface, a box grown by a false return is
+    not grown further by the next one (no ratchet of clutter)."""
+    n, d = points.shape
+    out = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        if not check[i]:
+            continue
+        r = 0.0
+        for c in range(d):
+            r += (points[i, c] - origin[c]) ** 2
+        link = gap_m + 1.5 * math.sqrt(r) * az_step
+        link2 = link * link
+        count = 0
+        for j in range(n):
+            if j == i or slot[j] != slot[i]:
+                continue
+            s = 0.0
+            for c in range(d):
+                s += (points[i, c] - points[j, c]) ** 2
+            if s <= link2:
+                count += 1
+                if count >= least:
+                    break
+        out[i] = count < least
     return out
 
 

@@ -51,6 +51,7 @@ from .measure import (
     free_space,
     grow_envelopes,
     measure_tracks,
+    unsupported,
 )
 
 __all__ = ["PerceptionConfig", "View", "ObstacleTracker"]
@@ -109,6 +110,14 @@ its estimate (a fresh track's velocity is mostly noise)."""
 RHO_KEEP = 0.9
 """A moving track's sphere shrinks by at most this factor a ping: it contains the latest
 returns about the estimate, and follows a good estimate down from a poor one."""
+
+SUPPORT_GAP_M = 0.5
+"""A return outside a resting track's box is given to it only with :data:`SUPPORT_RETURNS`
+others of the ping within this plus 1.5 beam spacings of it, m
+(:func:`~fluidnav.sensing.measure.unsupported`)."""
+
+SUPPORT_RETURNS = 2
+"""See :data:`SUPPORT_GAP_M` (count)."""
 
 MODEL_POINTS = 64
 """Returns of a track kept for the free-space test of its motion."""
@@ -357,6 +366,8 @@ class ObstacleTracker:
                 points, view.origin, ia, ie, view.n_az, view.n_el, view.az_step,
                 view.el_step, cfg.link_gap_m)
             slot = self._associate(t, points, labels, n_c, var_point, view, new)
+        beam_all = beam_min  # every return: what the free-space test sees (a return it did
+        # not give to a track, in front of where a track was, is no sign that it moved)
         cap = self.capacity
         if n:  # what hides what: the nearest return of a track in each beam (not clutter)
             beam_min = np.full(view.n_az * view.n_el, math.inf)
@@ -391,7 +402,7 @@ class ObstacleTracker:
             cap_velocity(self.P[k], d, caps)
             self.wide[k] = half[k] >= WIDE * np.linalg.norm(z[k] - view.origin)
             self._free_space(t, k, points[order[bounds[k]:bounds[k + 1]]], view,
-                             beam_min, bool(self.wide[k]))
+                             beam_all, bool(self.wide[k]))
         self._classify()
         touched = np.zeros(cap, dtype=bool)
         shadow = np.where(self.moving, 0.0, np.minimum(half, cfg.shadow_m))
@@ -419,8 +430,9 @@ class ObstacleTracker:
         """The track slot of each return (-1: none); new tentative tracks go into ``new``.
 
         Clusters of fewer than ``min_points`` returns are dropped (clutter). A confirmed
-        track at rest takes only the returns within ``gate_m`` of its box: the rest of a
-        cluster that touches it starts a track of its own.
+        track at rest takes only the returns within ``gate_m`` of its box (the rest of a
+        cluster that touches it starts a track of its own), and of those outside its box only
+        the ones other returns of the ping support (:data:`SUPPORT_GAP_M`).
         """
         cfg = self.config
         count, cen, rad, _ = centres(points, labels, n_c, view.origin)
@@ -435,8 +447,13 @@ class ObstacleTracker:
         assign[small] = -1
         slot = assign[labels]
         resting = self.alive & self.confirmed & ~self.moving
-        far = box_gaps(points, slot, resting, self.yaw, self.lo, self.hi) > cfg.gate_m
+        gaps = box_gaps(points, slot, resting, self.yaw, self.lo, self.hi)
+        far = gaps > cfg.gate_m
         slot[far] = -1
+        outside = (slot >= 0) & (gaps > 0.0)
+        if outside.any():
+            slot[unsupported(points, slot, outside, view.origin, view.az_step,
+                             SUPPORT_GAP_M, SUPPORT_RETURNS)] = -1
         left = np.bincount(labels[far], minlength=n_c)
         for c in np.flatnonzero(~small & ((assign < 0) | (left >= cfg.min_points))):
             k = self._new_track(t)
