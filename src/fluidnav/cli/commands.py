@@ -206,6 +206,12 @@ def compare(
                                       "in 3-D.", min=2, max=3)] = 3,
     rocks: Annotated[int, typer.Option(help="Static obstacles (rocks and pillars) along the "
                                        "track of each random encounter.", min=0, max=100)] = 0,
+    sensor: Annotated[
+        str | None,
+        typer.Option("--sensor", help="Run every scenario with this sensor model at its "
+                     "defaults (ideal, sonar) instead of its own sensor section.",
+                     show_default=False),
+    ] = None,
 ) -> None:
     """Run scenarios with several methods and print a Markdown table of the results.
 
@@ -226,14 +232,27 @@ def compare(
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        table = summary_table(run_compare(scenes, wanted, workers=workers))
+        table = summary_table(run_compare(_with_sensor(scenes, sensor), wanted,
+                                          workers=workers))
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
-        rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
-        table = markdown_table(rows)
+        scenes = _with_sensor([(ld.name, ld.scenario) for ld in loaded], sensor)
+        table = markdown_table(run_compare(scenes, wanted, workers=workers))
     typer.echo(table, nl=False)
     if markdown is not None:
         markdown.write_text(table)
+
+
+def _with_sensor(scenes: list[tuple[str, Any]], model: str | None) -> list[tuple[str, Any]]:
+    """The scenes with their sensor replaced by ``model`` at its defaults (None: as they are)."""
+    if model is None:
+        return scenes
+    from dataclasses import replace
+
+    from ..sensing import SENSORS
+
+    params = SENSORS.get(model).Params()
+    return [(name, replace(sc, sensor=params)) for name, sc in scenes]
 
 
 @app.command()
