@@ -263,7 +263,8 @@ def test_every_field_of_the_core_is_mapped() -> None:
     mapped = {"name", "description", "dims", "dt_s", "dt_plan_s", "dt_control_s", "t_max_s",
               "seed", "vehicle",
               "start", "heading", "pitch", "goal", "goal_tolerance_m", "waypoints",
-              "depth_limits_m", "sensor", "current_mps", "planner", "tracker", "obstacles"}
+              "depth_limits_m", "sensor", "current_mps", "current", "planner", "tracker",
+              "obstacles"}
     assert {f.name for f in dataclasses.fields(Scenario)} == mapped
 
 
@@ -372,8 +373,14 @@ MESSAGES: list[tuple[str, Any, str]] = [
      "goal: required key is missing"),
     ("version", _with(schema_version=2),
      "schema_version: this fluidnav reads schema version 1 only, got 2"),
-    ("remus", _with(vehicle={"model": "remus100"}),
-     "vehicle.model: unknown model 'remus100' (one of kinematic, point)"),
+    ("unknown model", _with(vehicle={"model": "remus600"}),
+     "vehicle.model: unknown model 'remus600' (one of kinematic, point, remus100)"),
+    ("remus key", _with(vehicle={"model": "remus100", "max_rpm": -5}),
+     "vehicle.max_rpm: must be > 0, got -5"),
+    ("current kind", _with(current={"kind": "tidal"}),
+     "current.kind: unknown kind 'tidal' (one of constant, profile, netcdf)"),
+    ("current key", _with(current={"kind": "profile", "depth_m": [0, 10]}),
+     "current: unknown key 'depth_m' (did you mean 'depths_m'?)"),
     ("literal", _with(planner={"name": "rrt"}),
      "planner.name: unknown planner 'rrt' (registered: " + ", ".join(PLANNERS.names()) + ")"),
     ("too short", _with(goal={"position_m": [1]}),
@@ -411,7 +418,29 @@ MESSAGES: list[tuple[str, Any, str]] = [
                           "obstacles": [{"shape": "sphere", "center_m": [5, 5, 0],
                                          "radius_m": 1}]},
      "obstacles[0].shape: 'sphere' is a 3-D shape, in a 2-D scenario (use one of circle, "
-     "ellipse, rectangle, superellipse)"),
+     "ellipse, rectangle, superellipse, with [x, y] positions)"),
+    ("3-D shape with a 2-D centre", {"schema_version": 1, "dims": 2,
+                                     "start": {"position_m": [0, 0]},
+                                     "goal": {"position_m": [9, 0]},
+                                     "obstacles": [{"shape": "cuboid", "center_m": [5, 5],
+                                                    "half_extents_m": [1, 2]}]},
+     "obstacles[0].shape: 'cuboid' is a 3-D shape, in a 2-D scenario (use one of circle, "
+     "ellipse, rectangle, superellipse, with [x, y] positions)"),
+    ("3 angles in 2-D", {"schema_version": 1, "dims": 2, "start": {"position_m": [0, 0]},
+                         "goal": {"position_m": [90, 0]},
+                         "obstacles": [{"shape": "ellipse", "center_m": [50, 5],
+                                        "semi_axes_m": [5, 2], "orientation_deg": [30, 0, 0]}]},
+     "obstacles[0].orientation_deg: must be one number in a 2-D scenario (the yaw, deg), got "
+     "[30, 0, 0]"),
+    ("start above the surface", _with(start={"position_m": [0, 0, -5]}),
+     "start.position_m: z is the depth (positive down, 0 at the sea surface) and must be >= 0, "
+     "got -5 (above the surface)"),
+    ("goal above the surface", _with(goal={"position_m": [100, 0, -0.5]}),
+     "goal.position_m: z is the depth (positive down, 0 at the sea surface) and must be >= 0, "
+     "got -0.5 (above the surface)"),
+    ("waypoint above the surface", _with(waypoints_m=[[50, 30, 10], [60, 30, -1]]),
+     "waypoints_m[1]: z is the depth (positive down, 0 at the sea surface) and must be >= 0, "
+     "got -1 (above the surface)"),
     ("depth order", _with(depth_limits_m=[30, 10]),
      "depth_limits_m: must be [min, max] with min < max, got [30, 10]"),
     ("depth start", _with(depth_limits_m=[25, 50]),

@@ -12,24 +12,25 @@ from __future__ import annotations
 import math
 import time
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 
 import numpy as np
 
 from .. import tracking
 from ..geometry import FloatArray
-from ..guidance import TurnCommitment, los_angles_fast
+from ..guidance import PathGuidance, TurnCommitment
 from ..obstacles import ObstacleSet
-from ..planners.base import Command, Observation, make_planner
+from ..planners.base import Command, Observation, Planner, make_planner
 from ..sensing import SensorConfig, make_sensor
 from ..sensing.ideal import observe as _observe
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import Navigation, make_vehicle
 from .config import Scenario
+from .currents import make_current
 from .result import EpisodeResult
 from .world import World
 
-__all__ = ["run_episode", "make_planner", "make_tracker", "observe"]
+__all__ = ["run_episode", "EpisodeStepper", "make_planner", "make_tracker", "observe"]
 
 
 def make_tracker(scenario: Scenario) -> RateTracker | MPCTracker:
@@ -102,27 +103,43 @@ class _Episode:
         self.controller = self.vehicle.controller(sc.tracker, sc.dt_s * sc.control_every)
         self.controller.reset()
         self.commit = TurnCommitment()
+        tr = sc.tracker
+        self.guide = PathGuidance(tr.guidance, tr.lookahead_m, dt=sc.dt_s * sc.control_every,
+                                  kappa=tr.ilos_kappa, gamma_h=tr.alos_gamma_h,
+                                  gamma_v=tr.alos_gamma_v, max_pitch=veh.max_pitch)
         self.route = [np.asarray(p, dtype=np.float64) for p in sc.route]
-        self.accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m)
+        # a waypoint is passed within the look-ahead, or half the tightest turning radius for
+        # a vehicle that turns wider (REMUS 100: 10 m; closer, it would circle the waypoint)
+        self.accept = max(sc.goal_tolerance_m, sc.tracker.lookahead_m, 0.5 * veh.turn_radius_m)
         self.wp = 0
-        self.current = (None if sc.current_mps is None
-                        else np.asarray(sc.current_mps, dtype=np.float64))
+        self.current = make_current(sc.current if sc.current is not None else sc.current_mps,
+                                    sc.dims)
         self.state = self.vehicle.initial_state(sc.start, sc.heading, sc.pitch)
         self.cmd: Command | None = None
         self.known_idx = np.zeros(0, dtype=np.int64)
         self.u: typing.Any = None
         self.infeasible = 0
 
-    def plan(self, t: float, nav: Navigation, rec: _Record, j: int) -> Command:
-        """Sense and plan at ``t``; the command is recorded for sample ``j``."""
+    def current_at(self, position: FloatArray, t: float) -> FloatArray | None:
+        """The water's velocity at ``position`` and ``t`` (None: still water)."""
+        return None if self.current is None else self.current.at(position, t)
+
+    def observation(self, t: float, nav: Navigation,
+                    current: FloatArray | None = None) -> Observation:
+        """Sense at ``t``: what the planner is given (the rows' scenario indices are kept), told
+        the ``current`` at the vehicle."""
         sc = self.scenario
         sensed = self.sensor.sense(self.world, nav, t, self.rng)
         oset, self.known_idx = sensed.obstacles, sensed.index
-        cmd = self.planner.plan(Observation(
+        return Observation(
             t=t, position=nav.position.copy(), velocity=nav.velocity, heading=nav.heading,
             pitch=nav.pitch, speed=nav.speed, goal=self.route[self.wp], obstacles=oset,
             depth_limits=sc.depth_limits_m, yaw_rate=nav.yaw_rate, pitch_rate=nav.pitch_rate,
-        ))
+            current=None if current is None else current.copy(),
+        )
+
+    def planned(self, cmd: Command, rec: _Record, j: int) -> Command:
+        """The command answering the last observation, recorded for sample ``j``."""
         if not cmd.feasible:
             self.infeasible += 1
         rec.command(j, cmd, self.known_idx)
@@ -133,11 +150,10 @@ class _Episode:
         psi_d = theta_d = 0.0
         if not self.vehicle.follows_flow:
             sc = self.scenario
-            look = sc.tracker.lookahead_m
             pos = nav.position
-            psi_d, theta_d = los_angles_fast(
+            psi_d, theta_d = self.guide.angles(
                 pos, np.asarray(cmd.target, dtype=np.float64), cmd.path_psi, cmd.path_theta,
-                look, look,
+                np.asarray(cmd.direction, dtype=np.float64),
             )
             theta_d = _depth_guard(theta_d, float(pos[2]) if sc.dims == 3 else 0.0,
                                    sc.depth_limits_m)
@@ -180,8 +196,94 @@ def run_episode(
     >>> res.status, round(float(res.t[-1]), 1)
     ('reached', 66.0)
     """
-    sc = scenario
-    ep = _Episode(sc, sc.seed if seed is None else seed)
+    stepper = EpisodeStepper(scenario, seed=seed, progress=progress)
+    while (ob := stepper.observation) is not None:
+        stepper.step(stepper.planner.plan(ob))
+    return typing.cast(EpisodeResult, stepper.result)
+
+
+class EpisodeStepper:
+    """:func:`run_episode` driven from outside, one planning cycle at a time.
+
+    At every planning cycle the episode stops with the :class:`Observation` the planner would
+    be given (:attr:`observation`); :meth:`step` answers it with a :class:`Command` and runs
+    the simulation on to the next cycle. Answering each with ``stepper.planner.plan`` is
+    :func:`run_episode` itself, to the bit (it is how :func:`run_episode` runs); a learning
+    environment (:mod:`fluidnav.export.gym`) answers with its agent's command instead.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    seed : int, optional
+        Overrides ``scenario.seed``.
+    progress : callable, optional
+        As for :func:`run_episode`.
+
+    Attributes
+    ----------
+    observation : Observation or None
+        What the planner sees now; None once the episode has ended.
+    result : EpisodeResult or None
+        The episode, once it has ended.
+
+    Examples
+    --------
+    >>> sc = Scenario(t_max_s=100.0)
+    >>> stepper = EpisodeStepper(sc)
+    >>> ob = stepper.observation
+    >>> ob.t, stepper.planner.name
+    (0.0, 'hybrid')
+    >>> while ob is not None:
+    ...     ob = stepper.step(stepper.planner.plan(ob))
+    >>> res = stepper.result
+    >>> res.status, bool((res.position == run_episode(sc).position).all())
+    ('reached', True)
+    """
+
+    def __init__(self, scenario: Scenario, *, seed: int | None = None,
+                 progress: Callable[[float], None] | None = None) -> None:
+        self.episode = _Episode(scenario, scenario.seed if seed is None else seed)
+        self._steps = _steps(self.episode, progress)
+        self.observation: Observation | None = None
+        self.result: EpisodeResult | None = None
+        self._resume(None)
+
+    @property
+    def scenario(self) -> Scenario:
+        """What is run."""
+        return self.episode.scenario
+
+    @property
+    def planner(self) -> Planner:
+        """The scenario's planner (reset with the episode's seed)."""
+        return self.episode.planner
+
+    @property
+    def world(self) -> World:
+        """The truth: every obstacle, where it is at any time."""
+        return self.episode.world
+
+    def step(self, command: Command) -> Observation | None:
+        """Answer :attr:`observation` with ``command``; returns the next observation (None:
+        the episode has ended, see :attr:`result`)."""
+        if self.observation is None:
+            raise RuntimeError("step: the episode has ended")
+        self._resume(command)
+        return self.observation
+
+    def _resume(self, command: Command | None) -> None:
+        try:
+            self.observation = (next(self._steps) if command is None
+                                else self._steps.send(command))
+        except StopIteration as end:
+            self.observation, self.result = None, end.value
+
+
+def _steps(ep: _Episode, progress: Callable[[float], None] | None
+           ) -> Generator[Observation, Command, EpisodeResult]:
+    """The loop of one episode: yields each planning cycle's observation, is sent the command
+    that answers it, and returns the result."""
+    sc = ep.scenario
     dt, radius = sc.dt_s, sc.vehicle.radius_m
     n_steps = int(math.floor(sc.t_max_s / dt + 1e-9))
     t_arr = dt * np.arange(n_steps + 1, dtype=np.float64)
@@ -209,15 +311,16 @@ def run_episode(
             break
         ep.advance_route(pos)
         planned = j % plan_every == 0 or ep.cmd is None
+        current = ep.current_at(pos, t)
         tic = time.perf_counter()
         if planned:
-            ep.cmd = ep.plan(t, nav, rec, j)
+            ep.cmd = ep.planned((yield ep.observation(t, nav, current)), rec, j)
         cmd = typing.cast(Command, ep.cmd)
         if j % control_every == 0 or ep.u is None or follows:
             ep.u = ep.control(nav, cmd)
         if planned:
             rec.planning[j] = time.perf_counter() - tic
-        ep.state = ep.vehicle.step(ep.state, ep.u, dt, ep.current)
+        ep.state = ep.vehicle.step(ep.state, ep.u, dt, current)
         if follows:
             ep.cmd = None  # the point vehicle re-reads the flow every step
         j += 1
