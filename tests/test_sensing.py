@@ -206,3 +206,26 @@ def test_sonar_sensor_reports_planning_envelopes_of_tracks() -> None:
     rec = sonar.record()
     assert len(rec) == 8 and np.all(rec.obstacle == 0)
     assert isinstance(seen.obstacles, ObstacleSet)
+
+
+# -- every built-in with the sonar ---------------------------------------------------------
+
+
+def _builtins() -> list[str]:
+    from fluidnav.scenarios.load import builtin_names
+
+    return builtin_names()
+
+
+@pytest.mark.parametrize("name", _builtins())
+def test_every_builtin_is_reached_with_the_sonar(name: str) -> None:
+    """``sensor: {model: sonar}`` at its defaults in each built-in: the goal is reached,
+    never nearer than 0 m to the truth (the planner saw only the tracks), and the record
+    holds tracks of the scenario's obstacles."""
+    from fluidnav.sim.episode import run_episode
+
+    sc = replace(load_scenario(name).scenario, sensor=SonarConfig())
+    res = run_episode(sc)
+    assert res.status == "reached", (name, res.status)
+    assert float(np.nanmin(res.clearance)) > 0.0
+    assert res.sensing is not None and np.any(res.sensing.obstacle >= 0)

@@ -38,7 +38,7 @@ class PerceptionConfig:
     gate_sigmas: float = field(default=4.0, metadata=_key(
         "Association gate: Mahalanobis distance of a cluster from a track's prediction "
         "(dimensionless).", gt=0, le=100))
-    gate_m: float = field(default=2.0, metadata=_key(
+    gate_m: float = field(default=3.0, metadata=_key(
         "A cluster outside the gate still goes to a track whose envelope it comes within "
         "this distance of, m.", ge=0, le=100))
     shadow_m: float = field(default=8.0, metadata=_key(
