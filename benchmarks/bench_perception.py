@@ -12,7 +12,8 @@ every ping is timed through
 - ping: the fan's ray cast and draws (``Fan.ping``), for comparison;
 
 after a warm-up of 3 s of pings that confirms the tracks. Prints the median and 95th
-percentile in microseconds, one line each, and the mean number of returns and confirmed
+percentile in microseconds, one line each (the perception also in thread CPU time, which a
+busy machine disturbs less than the wall clock), and the mean number of returns and confirmed
 tracks, on one core.
 """
 
@@ -72,16 +73,17 @@ def main() -> None:
         t0 = time.perf_counter()
         pings.append(fan.ping(world, navs[j], t, rng))
         ping_s[j] = time.perf_counter() - t0
-    cycle = np.empty(n)
+    cycle, cpu = np.empty(n), np.empty(n)
     tracks = np.empty(n)
     for j, (nav, p) in enumerate(zip(navs, pings, strict=True)):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         tracker.update(p.t, p.world, p.ranges, p.ia, p.ie, p.var, fan.view(nav))
         oset, _ = tracker.report(p.t, nav.position, 60.0, 1.5)
-        cycle[j] = time.perf_counter() - t0
+        cycle[j], cpu[j] = time.perf_counter() - t0, time.thread_time() - c0
         tracks[j] = len(oset)
     returns = np.mean([len(p.ranges) for p in pings[WARMUP:]])
     for name, s in (("perception (update + report)", cycle[WARMUP:]),
+                    ("perception, thread CPU", cpu[WARMUP:]),
                     ("ping (ray cast + draws)", ping_s[WARMUP:])):
         us = s * 1e6
         print(f"{name:<30} median {np.median(us):8.1f} us   p95 {np.percentile(us, 95):8.1f} us")
