@@ -23,21 +23,8 @@ from .geometry import FloatArray
 from .geometry.superquadric import _apow
 
 __all__ = [
-    "Obstacle",
-    "ObstacleSet",
-    "NCOL",
-    "gamma_row",
-    "sphere",
-    "ellipsoid",
-    "cylinder",
-    "cone",
-    "cuboid",
-    "superquadric",
-    "circle",
-    "ellipse",
-    "rectangle",
-    "superellipse",
-    "SHAPES_3D",
+    "Obstacle", "ObstacleSet", "NCOL", "gamma_row", "sphere", "ellipsoid", "cylinder", "cone",
+    "cuboid", "superquadric", "circle", "ellipse", "rectangle", "superellipse", "SHAPES_3D",
     "SHAPES_2D",
 ]
 
@@ -116,8 +103,7 @@ class Obstacle:
     id : str
         A name for messages, plots and metrics.
     known : bool
-        Charted: a static obstacle the planner is given from the start, whatever its sensor
-        sees (``known: true`` in a scenario file).
+        Charted (``known: true``): static, given to the planner from the start by any sensor.
 
     Examples
     --------
@@ -173,8 +159,7 @@ class Obstacle:
             math.isfinite(self.appear_at) and self.appear_at >= 0.0
         ):
             raise ObstacleError(f"{where}.appear_at: must be finite and >= 0, got {self.appear_at}")
-        if self.known and (traj is not None or any(v != 0.0 for v in vel)
-                           or self.appear_at is not None):
+        if self.known and (traj is not None or any(vel) or self.appear_at is not None):
             raise ObstacleError(f"{where}.known: only a static obstacle that exists from the "
                                 "start can be charted (no velocity, trajectory or appear_at)")
         object.__setattr__(self, "center", center)

@@ -3,10 +3,8 @@
 A run directory holds ``trajectory.csv`` (one row per step, :data:`TRAJECTORY_COLUMNS` then the
 vehicle model's own columns), ``guidance.csv`` (the guidance point while evading),
 ``obstacles.csv`` (the moving obstacles' centres at every step, the static ones' once),
-``metrics.json``, ``scenario.yaml`` (the scenario as run), with a sensor that records what it
-perceived (the sonar) ``tracks.csv`` (:data:`TRACK_COLUMNS`: its tracks, ping by ping, beside
-the truth) and ``returns.csv`` (:data:`RETURN_COLUMNS`: the returns of a ping a second), and
-the pictures the CLI adds, plus
+``metrics.json``, ``scenario.yaml`` (the scenario as run), with the sonar ``tracks.csv`` and
+``returns.csv`` (:data:`TRACK_COLUMNS`, :data:`RETURN_COLUMNS`), and the pictures, plus
 the marker :data:`MARKER`, which lists the files fluidnav wrote there. The marker is what lets
 ``fluidnav demo`` re-run into its own directory: a directory is replaced only when everything in
 it is listed in its marker, and never when it holds anything fluidnav did not write.
@@ -51,7 +49,7 @@ import numpy as np
 from .errors import FluidnavError, OutputError, ScenarioError
 from .numbers import clean_float, number_text, number_texts
 from .scenarios.dump import dump_yaml
-from .sensing.record import RETURN_COLUMNS, TRACK_COLUMNS
+from .sensing.record import RETURN_COLUMNS, SENSING_FILES, TRACK_COLUMNS, load_record, sensing_texts
 from .sim.result import MODES, EpisodeResult
 from .sim.world import obstacle_tracks
 
@@ -68,8 +66,6 @@ __all__ = [
     "RETURN_COLUMNS",
     "OBSTACLE_COLUMNS",
     "trajectory_csv",
-    "tracks_csv",
-    "returns_csv",
     "guidance_csv",
     "obstacles_csv",
     "write_trajectory",
@@ -91,10 +87,6 @@ TRAJECTORY_COLUMNS = (
 """The columns every ``trajectory.csv`` starts with; a vehicle model adds its own after them."""
 
 GUIDANCE_COLUMNS = ("t_s", "target_x_m", "target_y_m", "target_z_m", "threat")
-
-SENSING_FILES = ("tracks.csv", "returns.csv")
-"""What :func:`write_run` adds when the sensor recorded its perception."""
-
 
 OBSTACLE_COLUMNS = ("t_s", "obstacle", "x_m", "y_m", "z_m")
 """The columns of ``obstacles.csv``: an obstacle's centre (NED) at a time."""
@@ -176,20 +168,6 @@ def obstacles_csv(result: EpisodeResult) -> str:
     rows.sort(key=lambda r: (r[0], r[1]))
     body = "".join(f"{times[j]},{text}\n" for j, _, text in rows)
     return ",".join(OBSTACLE_COLUMNS) + "\n" + body
-
-
-def tracks_csv(result: EpisodeResult) -> str:
-    """The perception's tracks as CSV text (:data:`TRACK_COLUMNS`); header only without."""
-    from .sensing.record import tracks_csv as text
-
-    return text(result.sensing, _obstacle_ids(result.scenario), result.dims)
-
-
-def returns_csv(result: EpisodeResult) -> str:
-    """The recorded returns as CSV text (:data:`RETURN_COLUMNS`); header only without."""
-    from .sensing.record import returns_csv as text
-
-    return text(result.sensing, _obstacle_ids(result.scenario), result.dims)
 
 
 def _obstacle_ids(scenario: Scenario) -> list[str]:
@@ -380,9 +358,7 @@ def write_run(
         "metrics.json": metrics_json(metrics),
         "scenario.yaml": dump_yaml(dict(run_dict)),
     }
-    if result.sensing is not None:
-        texts["tracks.csv"] = tracks_csv(result)
-        texts["returns.csv"] = returns_csv(result)
+    texts |= sensing_texts(result.sensing, _obstacle_ids(result.scenario), result.dims)
     try:
         d.mkdir(parents=True, exist_ok=True)
         old = _read_marker(d)
@@ -602,25 +578,8 @@ def load_run(run_dir: str | Path, *, scenario: Scenario | None = None) -> Episod
         threat=threat,
         planning_s=np.full(n, np.nan),
         extra=extra,
-        sensing=_load_sensing(root, scenario),
+        sensing=load_record(root, _obstacle_ids(scenario), scenario.dims),
     )
-
-
-def _load_sensing(root: Path, scenario: Scenario) -> Any:
-    """The perception's record from ``tracks.csv`` and ``returns.csv``, or None without them."""
-    tpath, rpath = root / "tracks.csv", root / "returns.csv"
-    if not tpath.exists():
-        return None
-    from .sensing.record import read_record
-
-    texts: list[str | None] = []
-    for path in (tpath, rpath):
-        try:
-            texts.append(path.read_text(encoding="utf-8") if path.exists() else None)
-        except (OSError, UnicodeDecodeError) as exc:
-            raise OutputError(f"{path}: cannot be read ({exc.__class__.__name__})") from None
-    return read_record(texts[0] or "", texts[1], _obstacle_ids(scenario), scenario.dims,
-                       (str(tpath), str(rpath)))
 
 
 def _load_scenario(path: Path) -> Scenario:

@@ -10,6 +10,7 @@ second (world frame, each with its obstacle, -1 for clutter) are kept for the pi
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -26,7 +27,13 @@ __all__ = [
     "tracks_csv",
     "returns_csv",
     "read_record",
+    "SENSING_FILES",
+    "sensing_texts",
+    "load_record",
 ]
+
+SENSING_FILES = ("tracks.csv", "returns.csv")
+"""What a run directory adds when the sensor recorded its perception."""
 
 RETURNS_EVERY_S = 1.0
 """The returns of one ping in this many seconds are recorded, s."""
@@ -303,3 +310,31 @@ def read_record(tracks_text: str, returns_text: str | None, ids: list[str], dims
         true_velocity=vec(("true_vx_mps", "true_vy_mps", "true_vz_mps"), True),
         return_t=rt, return_position=rp, return_obstacle=ro,
     )
+
+
+def sensing_texts(record: SensingRecord | None, ids: list[str], dims: int) -> dict[str, str]:
+    """The files of :data:`SENSING_FILES` by name (none for None: the ideal sensor)."""
+    if record is None:
+        return {}
+    return {"tracks.csv": tracks_csv(record, ids, dims),
+            "returns.csv": returns_csv(record, ids, dims)}
+
+
+def load_record(root: Path, ids: list[str], dims: int) -> SensingRecord | None:
+    """The record in the run directory ``root`` (None without ``tracks.csv``).
+
+    Raises
+    ------
+    OutputError
+        A file cannot be read or is malformed.
+    """
+    paths = [root / name for name in SENSING_FILES]
+    if not paths[0].exists():
+        return None
+    texts: list[str | None] = []
+    for path in paths:
+        try:
+            texts.append(path.read_text(encoding="utf-8") if path.exists() else None)
+        except (OSError, UnicodeDecodeError) as exc:
+            raise OutputError(f"{path}: cannot be read ({exc.__class__.__name__})") from None
+    return read_record(texts[0] or "", texts[1], ids, dims, (str(paths[0]), str(paths[1])))
