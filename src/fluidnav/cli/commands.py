@@ -68,6 +68,10 @@ def _run(
             prog.phase("drawing trajectory.png")
             pictures += shell._picture("trajectory.png", lambda: shell._viz(
                 "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
+            if result.sensing is not None:
+                prog.phase("drawing perception.png")
+                pictures += shell._picture("perception.png", lambda: shell._viz(
+                    "perception").save_perception_png(result, out_dir / "perception.png"))
         if animate:
             prog.phase("drawing the animation", total=1.0)
             pictures += shell._picture("the animation", lambda: shell._viz(
