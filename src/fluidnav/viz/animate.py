@@ -1,7 +1,8 @@
 """Animation of one run: ``animation.gif`` always, ``animation.mp4`` with imageio-ffmpeg.
 
 Each frame shows the plan view (east right, north up) with the obstacles that exist at that
-instant where they are, the vehicle and its trail coloured by mode, the sensor range, and while
+instant where they are, the vehicle and its trail coloured by mode, the sensor range (with the
+sonar: its fan and the returns of the recorded ping nearest the frame), and while
 the vehicle evades, the collision cone (the two lines from the vehicle tangent to the bounding
 circle of the threat's planning envelope) and the guidance point; a clock; for a 3-D run also
 the depth profile along the track with the vehicle on it.
@@ -116,7 +117,8 @@ class _Scene:
         self._add_legend()
         self._add_depth(result)
 
-        self.dynamic: list[Any] = [*self.patches, self.cone, self.bound, self.sensor, self.trail,
+        self.dynamic: list[Any] = [*self.patches, self.cone, self.bound, self.sensor, self.fan,
+                                   self.returns, self.trail,
                                    self.edge1, self.edge2, self.guide_line, self.guide,
                                    self.vehicle, self.clock]
         if self.depth_path is not None:
@@ -249,6 +251,13 @@ class _Scene:
         self.sensor = Circle((0.0, 0.0), sc.sensor.range_m, fill=False, ls="--", lw=0.9,
                              color=SENSOR_COLOR, zorder=3)
         ax.add_artist(self.sensor)
+        self.fan = Polygon(np.zeros((3, 2)), closed=True, facecolor=SENSOR_COLOR, alpha=0.12,
+                           edgecolor=SENSOR_COLOR, lw=0.8, zorder=1.4, visible=False)
+        ax.add_artist(self.fan)  # the sonar's fan and its returns, when it was used
+        (self.returns,) = ax.plot([], [], ".", ms=2.5, color=SENSOR_COLOR, zorder=6)
+        self.half_fov = 0.5 * float(getattr(sc.sensor, "horizontal_fov", math.pi))
+        if result.sensing is not None:
+            self.sensor.set_visible(False)
         self.cone = Polygon(np.zeros((3, 2)), closed=True, facecolor=CONE_COLOR, alpha=0.2,
                             edgecolor="none", zorder=1.5, visible=False)
         ax.add_artist(self.cone)
@@ -310,6 +319,8 @@ class _Scene:
         self.trail.set_color(self.colors[:j])
         self.vehicle.set_xy(_vehicle_glyph(p, float(res.psi[j]), self.glyph_size))
         self.sensor.center = (p[1], p[0])
+        if res.sensing is not None:
+            self._sonar(p, float(res.psi[j]), t)
         mode = str(res.mode[j])
         k = int(res.threat[j])
         cone = None
@@ -345,6 +356,21 @@ class _Scene:
             self.depth_path.set_segments(self.depth_segs[:j])
             self.depth_path.set_color(self.colors[:j])
             self.depth_dot.set_data([self.s[j]], [p[2]])
+
+    def _sonar(self, p: FloatArray, psi: float, t: float) -> None:
+        """The fan about the heading at ``p``, and the recorded ping nearest ``t`` (within 1 s)."""
+        a = psi + np.linspace(-self.half_fov, self.half_fov, 33)
+        r = float(self.result.scenario.sensor.range_m)
+        self.fan.set_xy(np.column_stack([np.r_[p[1], p[1] + r * np.sin(a)],
+                                         np.r_[p[0], p[0] + r * np.cos(a)]]))
+        self.fan.set_visible(True)
+        rec = self.result.sensing
+        pts = np.zeros((0, 2))
+        if len(rec.return_t):
+            near = rec.return_t[int(np.argmin(np.abs(rec.return_t - t)))]
+            if abs(near - t) <= 1.0:
+                pts = rec.return_position[rec.return_t == near]
+        self.returns.set_data(pts[:, 1], pts[:, 0])
 
     def render(self) -> np.ndarray:
         """The current frame as an (h, w, 3) uint8 array (static background + dynamic)."""
