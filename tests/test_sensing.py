@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -229,3 +230,32 @@ def test_every_builtin_is_reached_with_the_sonar(name: str) -> None:
     assert res.status == "reached", (name, res.status)
     assert float(np.nanmin(res.clearance)) > 0.0
     assert res.sensing is not None and np.any(res.sensing.obstacle >= 0)
+
+
+def test_compare_and_run_with_the_sonar(tmp_path: object, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``compare --sensor sonar`` replaces each scenario's sensor; an unknown model is one
+    line; ``run`` with the sonar writes tracks.csv, returns.csv and perception.png, and the
+    run reads back with its record."""
+    from typer.testing import CliRunner
+
+    from fluidnav import cli
+    from fluidnav.runs import load_run
+
+    monkeypatch.chdir(tmp_path)  # type: ignore[arg-type]
+    runner = CliRunner()
+    res = runner.invoke(cli.app, ["compare", "sphere", "--methods", "hybrid", "--sensor",
+                                  "sonar", "--workers", "1"])
+    assert res.exit_code == 0, res.output
+    assert "| sphere | hybrid | reached |" in res.output
+    bad = runner.invoke(cli.app, ["compare", "sphere", "--sensor", "radar"])
+    assert bad.exit_code != 0 and "radar" in bad.output and len(bad.output.splitlines()) == 1
+    (Path("s.yaml")).write_text(
+        "schema_version: 1\nstart: {position_m: [0, 0, 20]}\ngoal: {position_m: [60, 0, 20]}\n"
+        "sensor: {model: sonar}\nobstacles:\n"
+        "  - {shape: sphere, center_m: [30, 2, 20], radius_m: 3}\n")
+    res = runner.invoke(cli.app, ["run", "s.yaml", "--out", "r"])
+    assert res.exit_code == 0, res.output
+    for name in ("tracks.csv", "returns.csv", "perception.png"):
+        assert (Path("r") / name).exists()
+    back = load_run("r")
+    assert back.sensing is not None and len(back.sensing) > 0
