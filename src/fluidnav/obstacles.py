@@ -18,26 +18,18 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 from . import geometry
+from ._inputs import Vec
+from ._inputs import points as _points
+from ._inputs import positive as _positive
+from ._inputs import shape_center as _center
+from ._inputs import vector as _vec
 from .errors import ObstacleError
 from .geometry import FloatArray, solids
 from .geometry.superquadric import _apow
 
 __all__ = [
-    "Obstacle",
-    "ObstacleSet",
-    "NCOL",
-    "gamma_row",
-    "sphere",
-    "ellipsoid",
-    "cylinder",
-    "cone",
-    "cuboid",
-    "superquadric",
-    "circle",
-    "ellipse",
-    "rectangle",
-    "superellipse",
-    "SHAPES_3D",
+    "Obstacle", "ObstacleSet", "NCOL", "gamma_row", "sphere", "ellipsoid", "cylinder", "cone",
+    "cuboid", "superquadric", "circle", "ellipse", "rectangle", "superellipse", "SHAPES_3D",
     "SHAPES_2D",
 ]
 
@@ -61,32 +53,6 @@ def gamma_row(
     return g
 NCOL = 21
 
-Vec = tuple[float, ...]
-
-
-def _vec(name: str, value: Any, dim: int | None = None) -> Vec:
-    try:
-        arr = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise ObstacleError(f"{name}: must be a list of numbers, got {value!r}") from None
-    if dim is not None and arr.shape[0] != dim:
-        raise ObstacleError(f"{name}: must have {dim} components, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise ObstacleError(f"{name}: must be finite, got {arr.tolist()}")
-    return tuple(float(x) for x in arr)
-
-
-def _points(points: ArrayLike, dim: int) -> FloatArray:
-    """Points as a float array whose last axis has length ``dim``, all finite."""
-    try:
-        arr = np.asarray(points, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ObstacleError(f"points: must be numbers, got {points!r}") from None
-    if arr.ndim == 0 or arr.shape[-1] != dim:
-        raise ObstacleError(f"points: last axis must have length {dim}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ObstacleError("points: must be finite, got a NaN or an infinity")
-    return arr
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -115,6 +81,8 @@ class Obstacle:
         The user's parameters of the solid (radius, height, ...).
     id : str
         A name for messages, plots and metrics.
+    known : bool
+        Charted (``known: true``): static, given to the planner from the start by any sensor.
 
     Examples
     --------
@@ -133,6 +101,7 @@ class Obstacle:
     shape: str = "superquadric"
     solid: tuple[tuple[str, Any], ...] = ()
     id: str = ""
+    known: bool = False
     _rot: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -169,6 +138,9 @@ class Obstacle:
             math.isfinite(self.appear_at) and self.appear_at >= 0.0
         ):
             raise ObstacleError(f"{where}.appear_at: must be finite and >= 0, got {self.appear_at}")
+        if self.known and (traj is not None or any(vel) or self.appear_at is not None):
+            raise ObstacleError(f"{where}.known: only a static obstacle that exists from the "
+                                "start can be charted (no velocity, trajectory or appear_at)")
         object.__setattr__(self, "center", center)
         object.__setattr__(self, "semi_axes", axes)
         object.__setattr__(self, "exponents", exps)
@@ -290,28 +262,6 @@ class Obstacle:
 
 
 # -- named shapes ---------------------------------------------------------------------------
-
-
-def _positive(name: str, value: float) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ObstacleError(f"{name}: must be > 0, got {value}")
-    return v
-
-
-_PLANE = {"sphere": "circle", "ellipsoid": "ellipse", "cylinder": "circle", "cone": "circle",
-          "cuboid": "rectangle"}
-_SPACE = {"circle": "sphere", "ellipse": "ellipsoid", "rectangle": "cuboid"}
-
-
-def _center(shape: str, center: ArrayLike, dim: int) -> Vec:
-    """A named shape's centre, ``dim`` long (else the other family's shape is named)."""
-    c = _vec(f"{shape}: center", center)
-    if len(c) != dim:
-        where, other = ("in the plane", _PLANE[shape]) if dim == 3 else ("in 3-D", _SPACE[shape])
-        raise ObstacleError(f"{shape}: center must have {dim} components (a {shape} is "
-                            f"{dim}-D; {where} use fn.{other}), got {list(c)}")
-    return c
 
 
 def sphere(center: ArrayLike, radius: float, **kw: Any) -> Obstacle:

@@ -3,8 +3,8 @@
 A run directory holds ``trajectory.csv`` (one row per step, :data:`TRAJECTORY_COLUMNS` then the
 vehicle model's own columns), ``guidance.csv`` (the guidance point while evading),
 ``obstacles.csv`` (the moving obstacles' centres at every step, the static ones' once),
-``metrics.json``,
-``scenario.yaml`` (the scenario as run) and the pictures the CLI adds, plus
+``metrics.json``, ``scenario.yaml`` (the scenario as run), with the sonar ``tracks.csv`` and
+``returns.csv`` (:data:`TRACK_COLUMNS`, :data:`RETURN_COLUMNS`), and the pictures, plus
 the marker :data:`MARKER`, which lists the files fluidnav wrote there. The marker is what lets
 ``fluidnav demo`` re-run into its own directory: a directory is replaced only when everything in
 it is listed in its marker, and never when it holds anything fluidnav did not write.
@@ -38,7 +38,6 @@ import csv
 import io
 import json
 import math
-import os
 import shutil
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -48,7 +47,18 @@ import numpy as np
 
 from .errors import FluidnavError, OutputError, ScenarioError
 from .numbers import clean_float, number_text, number_texts
+from .outdir import (  # noqa: F401  (re-exported: the run directory in one place)
+    MARKER,
+    _atomic_write,
+    _read_marker,
+    _write_marker,
+    check_out_dir,
+    is_bag,
+    record_outputs,
+    written_by_fluidnav,
+)
 from .scenarios.dump import dump_yaml
+from .sensing.record import RETURN_COLUMNS, SENSING_FILES, TRACK_COLUMNS, load_record, sensing_texts
 from .sim.result import MODES, EpisodeResult
 from .sim.world import obstacle_tracks
 
@@ -60,6 +70,9 @@ __all__ = [
     "RUN_FILES",
     "TRAJECTORY_COLUMNS",
     "GUIDANCE_COLUMNS",
+    "SENSING_FILES",
+    "TRACK_COLUMNS",
+    "RETURN_COLUMNS",
     "OBSTACLE_COLUMNS",
     "trajectory_csv",
     "guidance_csv",
@@ -168,6 +181,10 @@ def obstacles_csv(result: EpisodeResult) -> str:
     return ",".join(OBSTACLE_COLUMNS) + "\n" + body
 
 
+def _obstacle_ids(scenario: Scenario) -> list[str]:
+    return [o.id or f"obstacle{k}" for k, o in enumerate(scenario.obstacles)]
+
+
 def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
     """Write ``trajectory.csv`` and ``guidance.csv`` into ``directory``."""
     directory = Path(directory)
@@ -177,9 +194,6 @@ def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
 
 # -- the directory ------------------------------------------------------------------------------
 
-
-MARKER = ".fluidnav-run.json"
-"""Name of the marker file in a run directory."""
 
 RUN_FILES = ("trajectory.csv", "guidance.csv", "obstacles.csv", "metrics.json", "scenario.yaml")
 """What :func:`write_run` writes (besides the marker)."""
@@ -206,102 +220,6 @@ def metrics_json(metrics: Mapping[str, Any]) -> str:
     """Metrics as JSON text: sorted keys, indent 2, numbers at 12 significant digits,
     ``inf``/``NaN`` as ``null``."""
     return json.dumps(jsonable(metrics), sort_keys=True, indent=2, allow_nan=False) + "\n"
-
-
-def _read_marker(directory: Path) -> list[str] | None:
-    """The files listed in the marker, or None when there is no valid marker."""
-    try:
-        data = json.loads((directory / MARKER).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    files = data.get("files") if isinstance(data, dict) else None
-    if data.get("writer") != "fluidnav" or not isinstance(files, list):
-        return None
-    if not all(isinstance(f, str) and f and "/" not in f and "\\" not in f and f not in (
-            ".", "..") for f in files):
-        return None
-    return files
-
-
-def written_by_fluidnav(directory: str | Path) -> bool:
-    """Whether ``directory`` holds only files that fluidnav's marker lists."""
-    d = Path(directory)
-    files = _read_marker(d)
-    if files is None:
-        return False
-    present = {e.name for e in d.iterdir()}
-    return present <= set(files) | {MARKER}
-
-
-def is_bag(path: Path) -> bool:
-    """A directory holding nothing but a rosbag2's metadata and MCAP files (what
-    ``fluidnav export ros2`` adds to a run directory)."""
-    return path.is_dir() and all(
-        p.is_file() and (p.name == "metadata.yaml" or p.suffix == ".mcap") for p in path.iterdir())
-
-
-def _write_marker(directory: Path, files: Iterable[str]) -> None:
-    from ._version import __version__
-
-    body = {"writer": "fluidnav", "version": __version__, "files": sorted(set(files))}
-    _atomic_write(directory / MARKER, json.dumps(body, indent=2) + "\n")
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8", newline="\n")
-    os.replace(tmp, path)
-
-
-def check_out_dir(out_dir: str | Path, *, force: bool, replace_own: bool = False) -> Path:
-    """Check that a run may be written into ``out_dir``; change nothing.
-
-    Parameters
-    ----------
-    out_dir : str or Path
-    force : bool
-        Write into a non-empty directory (files of the same names are replaced).
-    replace_own : bool
-        Write into a non-empty directory when everything in it was written by fluidnav (see
-        :data:`MARKER`); used by ``fluidnav demo``.
-
-    Returns
-    -------
-    Path
-
-    Raises
-    ------
-    OutputError
-        ``out_dir`` is a file, or is non-empty and neither flag allows writing into it.
-    """
-    d = Path(out_dir)
-    if d.exists() and not d.is_dir():
-        raise OutputError(f"{d}: exists and is not a directory")
-    if not d.exists():
-        parent = d.absolute().parent
-        while not parent.exists() and parent != parent.parent:
-            parent = parent.parent
-        if not parent.is_dir():
-            raise OutputError(f"{d}: cannot be created ({parent} is not a directory)")
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise OutputError(f"{d}: cannot be created (no permission to write in {parent})")
-        return d
-    try:
-        empty = not any(d.iterdir())
-    except OSError as exc:
-        raise OutputError(f"{d}: cannot read the directory: {exc.strerror or exc}") from None
-    if empty or force:
-        return d
-    if replace_own:
-        if written_by_fluidnav(d):
-            return d
-        raise OutputError(
-            f"{d}: directory is not empty and holds files fluidnav did not write; refusing to "
-            "replace it (move them away, or choose another output directory)"
-        )
-    raise OutputError(
-        f"{d}: directory is not empty; use --force to write into it, or choose another --out"
-    )
 
 
 def write_run(
@@ -332,7 +250,8 @@ def write_run(
     Returns
     -------
     list of Path
-        The files written, in :data:`RUN_FILES` order.
+        The files written, in :data:`RUN_FILES` order, then :data:`SENSING_FILES` when the
+        sensor recorded its perception.
 
     Raises
     ------
@@ -351,6 +270,7 @@ def write_run(
         "metrics.json": metrics_json(metrics),
         "scenario.yaml": dump_yaml(dict(run_dict)),
     }
+    texts |= sensing_texts(result.sensing, _obstacle_ids(result.scenario), result.dims)
     try:
         d.mkdir(parents=True, exist_ok=True)
         old = _read_marker(d)
@@ -368,23 +288,6 @@ def write_run(
     except OSError as exc:
         raise OutputError(f"{d}: cannot write the run: {exc.strerror or exc}") from None
     return paths
-
-
-def record_outputs(out_dir: str | Path, paths: Iterable[str | Path]) -> None:
-    """Add files written into a run directory (pictures) to its marker.
-
-    Only names directly inside ``out_dir`` are recorded; nothing happens without a marker
-    (a directory fluidnav did not create as a run).
-    """
-    d = Path(out_dir)
-    files = _read_marker(d)
-    if files is None:
-        return
-    new = [Path(p).name for p in paths if Path(p).parent.resolve() == d.resolve()]
-    try:
-        _write_marker(d, [*files, *new])
-    except OSError as exc:
-        raise OutputError(f"{d}: cannot update {MARKER}: {exc.strerror or exc}") from None
 
 
 # -- reading it back -----------------------------------------------------------------------------
@@ -575,6 +478,7 @@ def load_run(run_dir: str | Path, *, scenario: Scenario | None = None) -> Episod
         threat=threat,
         planning_s=np.full(n, np.nan),
         extra=extra,
+        sensing=load_record(root, _obstacle_ids(scenario), scenario.dims),
     )
 
 

@@ -68,6 +68,10 @@ def _run(
             prog.phase("drawing trajectory.png")
             pictures += shell._picture("trajectory.png", lambda: shell._viz(
                 "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
+            if result.sensing is not None:
+                prog.phase("drawing perception.png")
+                pictures += shell._picture("perception.png", lambda: shell._viz(
+                    "perception").save_perception_png(result, out_dir / "perception.png"))
         if animate:
             prog.phase("drawing the animation", total=1.0)
             pictures += shell._picture("the animation", lambda: shell._viz(
@@ -269,6 +273,12 @@ def compare(
                                       "in 3-D.", min=2, max=3)] = 3,
     rocks: Annotated[int, typer.Option(help="Static obstacles (rocks and pillars) along the "
                                        "track of each random encounter.", min=0, max=100)] = 0,
+    sensor: Annotated[
+        str | None,
+        typer.Option("--sensor", help="Run every scenario with this sensor model at its "
+                     "defaults (ideal, sonar) instead of its own sensor section.",
+                     show_default=False),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print every run as JSON instead of "
                                           "the table: one object per scenario and method, with "
                                           "every metric of metrics.json.")] = False,
@@ -294,11 +304,12 @@ def compare(
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        rows = _compare_rows(scenes, wanted, workers)
+        rows = _compare_rows(_with_sensor(scenes, sensor), wanted, workers)
         table = summary_table(rows)
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
-        rows = _compare_rows([(ld.name, ld.scenario) for ld in loaded], wanted, workers)
+        scenes = _with_sensor([(ld.name, ld.scenario) for ld in loaded], sensor)
+        rows = _compare_rows(scenes, wanted, workers)
         table = markdown_table(rows)
     if as_json:
         _echo_json(rows)
@@ -306,6 +317,18 @@ def compare(
         typer.echo(table, nl=False)
     if markdown is not None:
         markdown.write_text(table)
+
+
+def _with_sensor(scenes: list[tuple[str, Any]], model: str | None) -> list[tuple[str, Any]]:
+    """The scenes with their sensor replaced by ``model`` at its defaults (None: as they are)."""
+    if model is None:
+        return scenes
+    from dataclasses import replace
+
+    from ..sensing import SENSORS
+
+    params = SENSORS.get(model).Params()
+    return [(name, replace(sc, sensor=params)) for name, sc in scenes]
 
 
 @app.command()

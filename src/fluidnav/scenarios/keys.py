@@ -57,7 +57,7 @@ from ..errors import FluidnavError, ScenarioError
 from ..flow import FlowParams
 from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
-from ..sim.config import SensorConfig
+from ..sensing import SensorConfig, SensorParams
 from ..tracking import TrackerConfig
 from ..vehicles.params import VehicleParams
 
@@ -160,9 +160,15 @@ KEYS: dict[type, dict[str, FileKey]] = {
         "pitch_time_constant_s": FileKey("pitch_time_constant_s", "First-order lag of the pitch "
                                          "rate behind its command, s.", constraints=_TIME),
     },
+    SensorParams: {
+        "model": FileKey("model", "Sensor model: 'ideal' (every obstacle within range, as it "
+                         "is) or 'sonar' (a forward-looking sonar and the perception behind "
+                         "it), or another registered model."),
+        "range_m": FileKey("range_m", "Sensor range, m: the ideal sensor gives the planner "
+                           "every obstacle once it exists and lies within this distance; the "
+                           "sonar sees no farther.", constraints=_POS),
+    },
     SensorConfig: {
-        "range_m": FileKey("range_m", "Sensor range, m: the planner knows an obstacle once it "
-                           "exists and lies within this distance.", constraints=_POS),
         "velocity_noise_mps": FileKey("velocity_noise_mps", "Standard deviation of the noise on "
                                       "each sensed velocity component, m/s.",
                                       constraints={"ge": 0, "le": 1e3}),

@@ -48,6 +48,9 @@ class EpisodeResult:
     extra : dict of str to (n,) arrays
         The vehicle model's own columns, keyed by their ``trajectory.csv`` names (with units:
         ``delta_r_deg``, ``rpm``, ...); empty for the kinematic and point models.
+    sensing : SensingRecord or None
+        What the sensor's perception recorded (:class:`fluidnav.sensing.SensingRecord`: the
+        sonar's tracks and some of its returns); None for the ideal sensor.
     """
 
     scenario: Scenario
@@ -69,6 +72,7 @@ class EpisodeResult:
     extra: dict[str, FloatArray] = field(default_factory=dict)
     envelope_clearance: FloatArray | None = None
     reason: str = ""
+    sensing: Any = None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
