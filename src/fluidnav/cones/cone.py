@@ -54,14 +54,13 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import PlannerError
 from ..geometry import FloatArray
 from .config import TurnMeasure
+from .kernel import D_EPS as _D_EPS
+from .kernel import cones_into
 
 __all__ = ["ConeGeometry", "cone_geometry", "is_threat"]
 
 BoolArray = NDArray[np.bool_]
 
-_D_EPS = 1e-9  # centres closer than this (m) are coincident
-_V_EPS = 1e-12  # relative speeds below this (x the speeds) are zero
-_PERP_EPS = 1e-10  # relative size of V_AB's perpendicular part below which r and V_AB are parallel
 
 
 # -- the vectorised kernel -----------------------------------------------------------------
@@ -92,31 +91,6 @@ def _norm(v: FloatArray) -> FloatArray:
     return np.sqrt(np.einsum("...i,...i->...", v, v))
 
 
-def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
-    return np.einsum("...i,...i->...", a, b)
-
-
-def _angle_between(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Angle between vectors along the last axis, accurate near 0 and pi; 0 if one is zero."""
-    na = _norm(a)[..., None]
-    nb = _norm(b)[..., None]
-    u = a * nb
-    w = b * na
-    return 2.0 * np.arctan2(_norm(u - w), _norm(u + w))
-
-
-def _horizontal_perp(r_hat: FloatArray) -> FloatArray:
-    """A unit vector perpendicular to ``r_hat``: horizontal first, east for a vertical one."""
-    if r_hat.shape[-1] == 2:
-        return np.stack([-r_hat[..., 1], r_hat[..., 0]], axis=-1)
-    h = np.stack([-r_hat[..., 1], r_hat[..., 0], np.zeros_like(r_hat[..., 0])], axis=-1)
-    hn = _norm(h)
-    ok = hn > 1e-12
-    east = np.zeros_like(h)
-    east[..., 1] = 1.0
-    return np.where(ok[..., None], h / np.where(ok, hn, 1.0)[..., None], east)
-
-
 def _cones(
     pa: FloatArray,
     va: FloatArray,
@@ -129,65 +103,51 @@ def _cones(
 
     ``pa, va, pb, vb``: (..., D); ``radius``: (...). ``v_ref`` (..., D) is the velocity from
     which the edge turns are measured (default ``va``).
+
+    The shapes of a planning cycle (one position and reference velocity, own velocities
+    ``(D,)`` or ``(C, 1, D)``, obstacles ``(K, D)`` or one ``(D,)``) go to the compiled
+    :func:`~fluidnav.cones.kernel.cones_into`; any other broadcast to
+    :func:`~fluidnav.cones.reference.cones_numpy`. Both give the same values.
     """
-    r = pb - pa
-    vab = va - vb
-    d = _norm(r)
-    s = _norm(vab)
-    rel = s > _V_EPS * (1.0 + _norm(va) + _norm(vb))  # relative motion beyond rounding
-    far = d > _D_EPS
-    # r^: along r, or along V_AB (then north) for coincident centres
-    first = np.zeros_like(r)
-    first[..., 0] = 1.0
-    vab_dir = np.where(rel[..., None], vab / np.where(rel, s, 1.0)[..., None], first)
-    r_hat = np.where(far[..., None], r / np.where(far, d, 1.0)[..., None], vab_dir)
-    closing = _dot(vab, r_hat)
-    perp = vab - closing[..., None] * r_hat
-    pn = _norm(perp)
-    has_perp = pn > _PERP_EPS * s
-    e_perp = np.where(
-        has_perp[..., None], perp / np.where(has_perp, pn, 1.0)[..., None], _horizontal_perp(r_hat)
-    )
-    # treated as parallel (the fallback e_perp) exactly when alpha is 0 or pi
-    alpha = np.where(has_perp, np.arctan2(pn, closing), np.where(closing >= 0.0, 0.0, math.pi))
-    alpha = np.where(rel, alpha, 0.5 * math.pi)
-    inside = d <= radius
-    ratio = np.minimum(radius / np.where(far, d, 1.0), 1.0)
-    beta = np.where(inside, 0.5 * math.pi, np.arcsin(ratio))
-    on_course = rel & (closing > 0.0) & (alpha < beta)
-    # closest point of approach of the relative straight line, in the future (t >= 0)
-    s2 = np.where(rel, s * s, 1.0)
-    t_cpa = np.where(rel, np.maximum(d * closing, 0.0) / s2, 0.0)
-    d_cpa = _norm(r - vab * t_cpa[..., None])
-    # first contact with the sphere: |r - V_AB t| = R, the smaller root, in a stable form
-    c0 = d * d - radius * radius
-    disc = (d * closing) ** 2 - s * s * c0
-    hits = rel & (closing > 0.0) & (disc >= 0.0)
-    den = d * closing + np.sqrt(np.maximum(disc, 0.0))
-    # (den is 0 only with d = 0 = R, when c0 is 0 too: contact now)
-    t_hit = np.maximum(c0, 0.0) / np.where(hits & (den > 0.0), den, 1.0)
-    t_contact = np.where(inside, 0.0, np.where(hits, t_hit, math.inf))
-    # edges and the velocity triangle
-    cb = np.cos(beta)[..., None, None]
-    sb = np.sin(beta)[..., None, None]
-    sign = np.array([1.0, -1.0])[:, None]
-    edges = cb * r_hat[..., None, :] + sign * sb * e_perp[..., None, :]
-    vb2 = vb[..., None, :]
-    vbc = _dot(vb2, edges)
-    disc_k = vbc * vbc - _dot(vb, vb)[..., None] + _dot(va, va)[..., None]
-    k = -vbc + np.sqrt(np.maximum(disc_k, 0.0))
-    # k = 0 puts V_A' = V_B: no relative motion, so no direction on the edge; and with equal
-    # speeds k is 0 up to rounding, whose sign must not decide (it flipped under rotations)
-    k_tol = 1e-9 * (np.sqrt(_dot(va, va)) + np.sqrt(_dot(vb, vb)))[..., None]
-    feasible = (disc_k >= 0.0) & (k > k_tol)
-    vel = vb2 + k[..., None] * edges
     ref = va if v_ref is None else v_ref
-    turn = _angle_between(ref[..., None, :], vel)
-    edge_vel = np.where(feasible[..., None], vel, math.nan)
-    turn = np.where(feasible, turn, math.nan)
+    dim = pa.shape[-1]
+    one_b = pb.ndim == 1
+    fast = (pa.ndim == 1 and ref.shape == (dim,) and pb.ndim <= 2 and vb.shape == pb.shape
+            and radius.shape == pb.shape[:-1] and dim in (2, 3)
+            and (va.shape == (dim,) or (not one_b and va.ndim == 3 and va.shape[1] == 1
+                                        and va.shape[2] == dim)))
+    if not fast:
+        from .reference import cones_numpy
+
+        return cones_numpy(pa, va, pb, vb, radius, v_ref)
+    va2 = np.ascontiguousarray(va, dtype=np.float64).reshape(-1, dim)
+    pb2 = np.ascontiguousarray(pb, dtype=np.float64).reshape(-1, dim)
+    vb2 = np.ascontiguousarray(vb, dtype=np.float64).reshape(-1, dim)
+    rad = np.ascontiguousarray(radius, dtype=np.float64).reshape(-1)
+    nc, nk = va2.shape[0], pb2.shape[0]
+    scal = np.empty((nc, nk, 8))
+    flags = np.empty((nc, nk, 2), dtype=np.bool_)
+    r_hat = np.empty((nc, nk, dim))
+    edges = np.empty((nc, nk, 2, dim))
+    edge_vel = np.empty((nc, nk, 2, dim))
+    feasible = np.empty((nc, nk, 2), dtype=np.bool_)
+    turn = np.empty((nc, nk, 2))
+    cones_into(np.ascontiguousarray(pa, dtype=np.float64),
+               va2, np.ascontiguousarray(ref, dtype=np.float64), pb2, vb2, rad, scal, flags,
+               r_hat, edges, edge_vel, feasible, turn)
+    # back to the broadcast shapes: (K,) for one velocity, (C, K) for C, () for one pair; what
+    # depends on the positions only (d, R, inside, beta) is (K,) or () whatever the velocities
+    lead_b = () if one_b else (nk,)
+    lead = (() if va.ndim == 1 else (nc,)) + lead_b
+    sc = scal.reshape(lead + (8,))
+    fl = flags.reshape(lead + (2,))
+    sb = scal[0].reshape(lead_b + (8,))
     return _Cones(
-        r_hat, d, np.zeros_like(d) + radius, s, closing, alpha, beta, inside, on_course,
-        t_cpa, d_cpa, t_contact, edges, edge_vel, feasible, turn,
+        r_hat.reshape(lead + (dim,)), sb[..., 0], rad.reshape(lead_b) + 0.0, sc[..., 1],
+        sc[..., 2], sc[..., 3], sb[..., 4], flags[0, :, 0].reshape(lead_b), fl[..., 1],
+        sc[..., 5], sc[..., 6], sc[..., 7], edges.reshape(lead + (2, dim)),
+        edge_vel.reshape(lead + (2, dim)), feasible.reshape(lead + (2,)),
+        turn.reshape(lead + (2,)),
     )
 
 

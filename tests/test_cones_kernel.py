@@ -1,0 +1,84 @@
+"""The compiled cones (cones/kernel.py) against the vectorised numpy form they replace.
+
+Every field of ``_Cones`` must be the same value (bit for bit, NaN where NaN) for the shapes a
+planning cycle uses: one own velocity against K obstacles, C candidate velocities against K,
+one pair; in 2-D and 3-D, with the degenerate cases of cone.py's docstring mixed in.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fluidnav.cones.cone import _Cones, _cones
+from fluidnav.cones.reference import cones_numpy
+
+
+def _same(fast: _Cones, slow: _Cones) -> None:
+    for name, a, b in zip(_Cones._fields, fast, slow, strict=True):
+        a, b = np.asarray(a), np.asarray(b)
+        assert a.shape == b.shape, name
+        assert a.dtype == b.dtype, name
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
+
+
+def _scene(rng: np.random.Generator, dim: int, k: int) -> tuple[np.ndarray, ...]:
+    """A vehicle and k obstacles, with coincident, inside, parallel, still and fast ones."""
+    pa = rng.normal(0.0, 5.0, dim)
+    va = rng.normal(0.0, 1.0, dim)
+    pb = pa + rng.normal(0.0, 20.0, (k, dim))
+    vb = rng.normal(0.0, 1.0, (k, dim))
+    rad = rng.uniform(0.0, 6.0, k)
+    kind = rng.integers(0, 8, k)
+    pb[kind == 1] = pa  # coincident centres
+    vb[kind == 2] = va  # no relative motion
+    pb[kind == 3] = pa + 0.5 * rad[kind == 3, None] * rng.normal(size=(int(np.sum(kind == 3)),
+                                                                   dim)) / 10  # inside
+    par = kind == 4  # head-on: r parallel to V_AB
+    pb[par] = pa + 3.0 * (va - vb[par])
+    vb[kind == 5] *= 4.0  # faster than the vehicle: infeasible edges
+    vert = kind == 6  # a vertical line of sight and relative velocity
+    if dim == 3 and vert.any():
+        pb[vert] = pa + np.array([0.0, 0.0, 10.0])
+        vb[vert] = va - np.array([0.0, 0.0, 1.0])
+    vb[kind == 7] = 0.0
+    return pa, va, pb, vb, rad
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("seed", range(40))
+def test_kernel_equals_numpy_for_the_cycle_shapes(dim: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(1, 12))
+    pa, va, pb, vb, rad = _scene(rng, dim, k)
+    ref = va + rng.normal(0.0, 0.3, dim) if seed % 2 else va
+    # one own velocity against K (assess), C candidates against K (the evasive velocity)
+    _same(_cones(pa, va, pb, vb, rad, v_ref=ref), cones_numpy(pa, va, pb, vb, rad, ref))
+    cands = rng.normal(0.0, 1.0, (3, 1, dim))
+    cands[0, 0] = vb[0]
+    _same(_cones(pa, cands, pb, vb, rad, v_ref=ref), cones_numpy(pa, cands, pb, vb, rad, ref))
+    # one pair (cone_geometry), the turn measured from va itself
+    _same(_cones(pa, va, pb[0], vb[0], np.asarray(rad[0])),
+          cones_numpy(pa, va, pb[0], vb[0], np.asarray(rad[0])))
+
+
+vec3 = st.lists(st.floats(-50.0, 50.0), min_size=3, max_size=3).map(np.array)
+
+
+@settings(max_examples=200, deadline=None)
+@given(pa=vec3, va=vec3, pb=vec3, vb=vec3, rad=st.floats(0.0, 30.0))
+def test_kernel_equals_numpy_for_any_pair(pa: np.ndarray, va: np.ndarray, pb: np.ndarray,
+                                          vb: np.ndarray, rad: float) -> None:
+    r = np.asarray(rad)
+    _same(_cones(pa, va, pb, vb, r), cones_numpy(pa, va, pb, vb, r))
+    _same(_cones(pa[:2], va[:2], pb[:2], vb[:2], r), cones_numpy(pa[:2], va[:2], pb[:2],
+                                                                 vb[:2], r))
+
+
+def test_other_shapes_fall_back_to_numpy() -> None:
+    rng = np.random.default_rng(1)
+    pa, va, pb, vb, rad = _scene(rng, 3, 4)
+    pas = pa + rng.normal(0.0, 1.0, (4, 3))  # one position per obstacle
+    _same(_cones(pas, va, pb, vb, rad), cones_numpy(pas, va, pb, vb, rad))
