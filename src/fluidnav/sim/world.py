@@ -20,6 +20,8 @@ from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, Obstacle, Obstac
 
 __all__ = ["World", "obstacle_tracks"]
 
+TREE_MIN = 256  # static obstacles above which within() queries a k-d tree
+
 
 @njit(cache=True)
 def _nearest_surface(
@@ -111,8 +113,10 @@ class World:
         self.moving = np.array(moving, dtype=np.int64)
         self.static = np.setdiff1d(np.arange(n), self.moving).astype(np.int64)
         self._tree = None
-        if len(self.static):
-            from scipy.spatial import cKDTree  # imported on use: scipy costs ~0.2 s to load
+        if len(self.static) > TREE_MIN:
+            # imported on use: scipy.spatial costs 0.1-0.4 s to load, and below TREE_MIN static
+            # obstacles one array operation over every row is faster than the tree's query
+            from scipy.spatial import cKDTree
 
             self._tree = cKDTree(self._true[self.static, :dims])
         self._max_static_bound = (
@@ -172,6 +176,9 @@ class World:
         self._update(t)
         d = self.dims
         p = np.asarray(position, dtype=np.float64)
+        if self._tree is None:  # every row at once (the same distances as the tree's rows)
+            dist = np.linalg.norm(self._grown[:, :d] - p, axis=1)
+            return np.flatnonzero((dist - self.bound_grown <= range_m) & (self.appear <= t))
         found: list[np.ndarray] = []
         if self._tree is not None:
             cand = self.static[
