@@ -296,7 +296,8 @@ def test_far_rows_are_checked_only_outside_the_reach() -> None:
         cost, viol = np.empty(1), np.empty(1)
         _evaluate_batch(START, 0.0, 0.0, GOAL, data, 0, reach, BASE.array,
                         np.array([[1.0, 1.0, 0.0]]), 1.0, R_MAX, Q_MAX, THETA_MAX, -np.inf,
-                        np.inf, 1.0, True, False, np.inf, paths, cost, viol)
+                        np.inf, 1.0, True, False, np.inf, paths, cost, viol, np.zeros(3),
+                        False)
         np.testing.assert_allclose(paths[0, :, 0], 1.5 * np.arange(11))  # straight through
         return float(viol[0])
 

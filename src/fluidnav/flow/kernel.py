@@ -74,7 +74,14 @@ def _weights_all(gam: FloatArray, tp: FloatArray, w: FloatArray) -> None:  # pra
     """Every normalised weight (P 7) into ``w``: ``w_k = tp_k / prod_{i != k} f_ki``,
     ``f_ki = 1 + tp_i g_k / g_i``, ``g = max(Gamma - 1, G_FLOOR)``; 0 where ``tp_k = 0``."""
     nk = gam.shape[0]
-    ginv = np.empty(nk)
+    _weights_all_ws(gam, tp, w, np.empty(nk), np.empty(nk), np.empty(nk, dtype=np.bool_))
+
+
+@njit(cache=True)
+def _weights_all_ws(gam: FloatArray, tp: FloatArray, w: FloatArray, ginv: FloatArray,
+                    lw: FloatArray, keep: np.ndarray) -> None:  # pragma: no cover - compiled
+    """:func:`_weights_all` in the caller's scratch arrays (each of ``gam``'s length)."""
+    nk = gam.shape[0]
     for k in range(nk):
         g = gam[k] - 1.0
         ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
@@ -92,7 +99,9 @@ def _weights_all(gam: FloatArray, tp: FloatArray, w: FloatArray) -> None:  # pra
         w[k] = tp[k] / prod
         wsum += w[k]
     if not (wsum > 0.0 and wsum < math.inf):
-        _weights_log(gam, tp, ginv, tp > 0.0, w)
+        for k in range(nk):
+            keep[k] = tp[k] > 0.0
+        _weights_log_ws(gam, tp, ginv, keep, w, lw)
         return
     for k in range(nk):
         w[k] /= wsum
@@ -102,8 +111,14 @@ def _weights_all(gam: FloatArray, tp: FloatArray, w: FloatArray) -> None:  # pra
 def _weights_log(gam: FloatArray, tp: FloatArray, ginv: FloatArray, keep: np.ndarray,
                  w: FloatArray) -> None:  # pragma: no cover - compiled
     """The weights of the rows ``keep`` by logarithms (the products under- or overflow)."""
+    _weights_log_ws(gam, tp, ginv, keep, w, np.empty(gam.shape[0]))
+
+
+@njit(cache=True)
+def _weights_log_ws(gam: FloatArray, tp: FloatArray, ginv: FloatArray, keep: np.ndarray,
+                    w: FloatArray, lw: FloatArray) -> None:  # pragma: no cover - compiled
+    """:func:`_weights_log` with the scratch array ``lw`` given."""
     nk = gam.shape[0]
-    lw = np.empty(nk)
     lmax = -math.inf
     for k in range(nk):
         lw[k] = -math.inf
@@ -176,13 +191,23 @@ def weights_into(
     Returns the number of weights kept.
     """
     nk = gam.shape[0]
+    return _weights_ws(gam, tp, speed, vmax, w, np.empty(nk), np.empty(WEIGHT_NEAR, dtype=np.int64),
+                       np.empty(WEIGHT_NEAR), np.empty(WEIGHT_NEAR), np.empty(nk, dtype=np.bool_),
+                       np.empty(nk))
+
+
+# Long for a kernel, as weights_into (whose body it is, in the caller's scratch arrays).
+@njit(cache=True)
+def _weights_ws(
+    gam: FloatArray, tp: FloatArray, speed: float, vmax: float, w: FloatArray, ginv: FloatArray,
+    near: np.ndarray, near_g: FloatArray, f_m: FloatArray, keep: np.ndarray, lw: FloatArray,
+) -> int:  # pragma: no cover - compiled
+    """:func:`weights_into` in scratch: ``ginv``, ``keep``, ``lw`` (K,); the rest (WEIGHT_NEAR,)."""
+    nk = gam.shape[0]
     if nk == 1:
         w[0] = 1.0
         return 1
-    ginv = np.empty(nk)
-    near = np.empty(WEIGHT_NEAR, dtype=np.int64)  # the least g first
-    near_g = np.empty(WEIGHT_NEAR)
-    n_near = 0
+    n_near = 0  # near: the least g first
     n_active = 0
     for k in range(nk):
         g = gam[k] - 1.0
@@ -199,17 +224,17 @@ def weights_into(
             near[j], near_g[j] = k, gk
             n_near = min(n_near + 1, WEIGHT_NEAR)
     if n_active <= WEIGHT_NEAR:
-        _weights_all(gam, tp, w)
+        _weights_all_ws(gam, tp, w, ginv, lw, keep)
         return n_active
     m, gm = near[0], near_g[0]
     cut = WEIGHT_TOL * speed / (8.0 * (speed + 2.0 * vmax)) / (2.0 * n_active)
     # B_k = num / den; the factors f_mi of J (i != m) are the same for every k outside J
-    f_m = np.empty(n_near)
     f_m_all = 1.0
     for j in range(1, n_near):
         f_m[j] = 1.0 + gm * ginv[near[j]]
         f_m_all *= f_m[j]
-    keep = np.zeros(nk, dtype=np.bool_)
+    for k in range(nk):
+        keep[k] = False
     wsum = 0.0
     for k in range(nk):
         w[k] = 0.0
@@ -236,7 +261,7 @@ def weights_into(
         w[k] = tp[k] * (1.0 + tp[k]) / _product_all(gk, ginv)
         wsum += w[k]
     if not (wsum > 0.0 and wsum < math.inf):
-        _weights_log(gam, tp, ginv, keep, w)
+        _weights_log_ws(gam, tp, ginv, keep, w, lw)
         wsum = 1.0
     n_keep = 0
     total = 0.0
@@ -269,11 +294,32 @@ def ubar_point_into(
     prm : (NPRM,) float64, ``FlowParams.array``
     out : (D,) float64, written
     """
+    _ubar_ws(p, goal, obs, prm, out, ubar_scratch(obs.shape[0], p.shape[0]))
+
+
+@njit(cache=True)
+def ubar_scratch(nk: int, d: int) -> tuple[np.ndarray, ...]:  # pragma: no cover - compiled
+    """The scratch of :func:`_ubar_ws`, up to ``nk`` obstacles in ``d``-D (for many points)."""
+    return (np.empty(nk), np.empty((nk, d)), np.empty(nk), np.empty(nk), np.empty(nk),
+            np.empty(nk), np.empty(nk), np.empty(nk, dtype=np.bool_),
+            np.empty(WEIGHT_NEAR, dtype=np.int64), np.empty(WEIGHT_NEAR), np.empty(WEIGHT_NEAR),
+            np.empty((7, d)))
+
+
+# Long, as ubar_point_into (whose body it is, in scratch arrays allocated by the caller).
+@njit(cache=True)
+def _ubar_ws(
+    p: FloatArray, goal: FloatArray, obs: FloatArray, prm: FloatArray, out: FloatArray,
+    scr: tuple[np.ndarray, ...],
+) -> None:  # pragma: no cover - compiled
+    """:func:`ubar_point_into` in the scratch arrays ``scr`` of :func:`ubar_scratch` (for at
+    least ``obs``'s rows): the same operations, no allocation."""
+    s_gam, s_gl, s_dd2, s_tp, s_w, s_ginv, s_lw, s_keep, s_near, s_near_g, s_f_m, vec = scr
     d = p.shape[0]
     nk = obs.shape[0]
     big_u = prm[P_U]
     # initial flow u = -U (P - G)/||P - G||
-    u = np.empty(d)
+    u = vec[0]
     dg2 = 0.0
     for i in range(d):
         u[i] = p[i] - goal[i]
@@ -291,12 +337,12 @@ def ubar_point_into(
         return
 
     # pass 1: Gamma, gradient (obstacle frame), distance to centre, per obstacle
-    gam = np.empty(nk)
-    gl = np.empty((nk, d))  # gradient in the obstacle's frame
-    dd2 = np.empty(nk)  # squared distance to the centre
-    tp = np.empty(nk)
-    x = np.empty(d)
-    nrm = np.empty(d)  # gradient in the world frame, of the obstacle at hand
+    gam = s_gam[:nk]
+    gl = s_gl[:nk]  # gradient in the obstacle's frame
+    dd2 = s_dd2[:nk]  # squared distance to the centre
+    tp = s_tp[:nk]
+    x = vec[1]
+    nrm = vec[2]  # gradient in the world frame, of the obstacle at hand
     reach = prm[P_INF]
     n_active = 0
     for k in range(nk):
@@ -335,12 +381,17 @@ def ubar_point_into(
             for i in range(d):
                 vn2 += obs[k, C_VEL + i] * obs[k, C_VEL + i]
             vmax2 = max(vmax2, vn2)
-    w = np.zeros(nk)
-    weights_into(gam, tp, big_u, math.sqrt(vmax2), w)
+    w = s_w[:nk]
+    for k in range(nk):
+        w[k] = 0.0
+    _weights_ws(gam, tp, big_u, math.sqrt(vmax2), w, s_ginv[:nk], s_near, s_near_g, s_f_m,
+                s_keep[:nk], s_lw[:nk])
 
     # reference velocity of the moving obstacles (P 9)
     lam = prm[P_LAM]
-    v = np.zeros(d)
+    v = vec[3]
+    for i in range(d):
+        v[i] = 0.0
     weighted = prm[P_DYN] != 0.0
     best = 0.0
     for k in range(nk):
@@ -359,7 +410,7 @@ def ubar_point_into(
                 v[i] = fade * obs[k, C_VEL + i]
 
     # pass 2: ubar = sum_k w_k M_k (u - v) + v
-    a = np.empty(d)
+    a = vec[4]
     for i in range(d):
         a[i] = u[i] - v[i]
         out[i] = v[i]
@@ -370,8 +421,8 @@ def ubar_point_into(
     cth = math.cos(th)
     sth = math.sin(th)
     tau = 1.0 if prm[P_TAU] >= 0.0 else -1.0
-    n = np.empty(d)
-    t = np.empty(d)
+    n = vec[5]
+    t = vec[6]
     for k in range(nk):
         if w[k] == 0.0:
             continue

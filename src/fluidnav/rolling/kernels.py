@@ -19,8 +19,8 @@ from ..flow import (
     P_THETA,
     P_U,
     point_step_into,
-    ubar_point_into,
 )
+from ..flow.kernel import _ubar_ws, ubar_scratch
 from ..geometry import FloatArray
 from ..obstacles import (
     C_AXES,
@@ -92,12 +92,18 @@ def _evaluate_batch(
     course (a course it cannot hold, ``U`` below the cross-current, is a violation), and the
     flow's own step drifts by ``c dt``.
     """
-    d = p0.shape[0]
-    m = cands.shape[0]
-    n = paths.shape[1] - 1
-    nk = obs.shape[0]
-    speed = prm0[P_U]
-    # the flow obstacles at every step of the horizon, computed once for all candidates
+    obs_t = _over_horizon(obs, n_flow, paths.shape[1] - 1, dt, p0.shape[0])
+    return _evaluate_moved(
+        p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm0, cands, dt, dpsi_max, dth_max,
+        theta_max, z_lo, z_hi, w_s, cruise, prune, bound, paths, cost, viol, cur, has_cur,
+    )
+
+
+@njit(cache=True)
+def _over_horizon(obs: FloatArray, n_flow: int, n: int, dt: float, d: int
+                  ) -> FloatArray:  # pragma: no cover - compiled
+    """The first ``n_flow`` rows of ``obs`` at every step ``j * dt`` of the horizon,
+    ``(n + 1, n_flow, NCOL)``: computed once for every candidate of a search."""
     obs_t = np.empty((n + 1, n_flow, NCOL))
     for j in range(n + 1):
         for k in range(n_flow):
@@ -105,7 +111,46 @@ def _evaluate_batch(
                 obs_t[j, k, col] = obs[k, col]
             for i in range(d):
                 obs_t[j, k, C_CENTER + i] = obs[k, C_CENTER + i] + obs[k, C_VEL + i] * (j * dt)
+    return obs_t
+
+
+# Long, for the reasons of _evaluate_batch (whose body it is, the moved rows given).
+@njit(cache=True)
+def _evaluate_moved(
+    p0: FloatArray,
+    psi0: float,
+    th0: float,
+    goal: FloatArray,
+    obs: FloatArray,
+    obs_t: FloatArray,
+    n_flow: int,
+    reach: float,
+    prm0: FloatArray,
+    cands: FloatArray,
+    dt: float,
+    dpsi_max: float,
+    dth_max: float,
+    theta_max: float,
+    z_lo: float,
+    z_hi: float,
+    w_s: float,
+    cruise: bool,
+    prune: bool,
+    bound: float,
+    paths: FloatArray,
+    cost: FloatArray,
+    viol: FloatArray,
+    cur: FloatArray,
+    has_cur: bool,
+) -> float:  # pragma: no cover - compiled
+    """:func:`_evaluate_batch` with the flow rows over the horizon, ``obs_t``, given."""
+    d = p0.shape[0]
+    m = cands.shape[0]
+    n = paths.shape[1] - 1
+    nk = obs.shape[0]
+    speed = prm0[P_U]
     prm = prm0.copy()
+    scr = ubar_scratch(n_flow, d)  # the flow's scratch, once for every step of every candidate
     v = np.empty(d)
     pos = np.empty(d)
     for c in range(m):
@@ -135,7 +180,7 @@ def _evaluate_batch(
                     paths[c, j + 1, i] = goal[i]
                 continue
             if cruise:
-                ubar_point_into(pos, goal, obs_t[j], prm, v)
+                _ubar_ws(pos, goal, obs_t[j], prm, v, scr)
                 for i in range(d):
                     v[i] *= dt
             else:
@@ -363,8 +408,9 @@ def _search(
     for i in range(3):
         cands[0, i] = warm[i]
     cands[1:g] = grid
-    bound = _evaluate_batch(
-        p0, psi0, th0, goal, obs, n_flow, reach, prm, cands[:g], dt, dpsi_max, dth_max,
+    obs_t = _over_horizon(obs, n_flow, n, dt, d)
+    bound = _evaluate_moved(
+        p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[:g], dt, dpsi_max, dth_max,
         theta_max, z_lo, z_hi, w_s, cruise, prune, math.inf, paths[:g], cost[:g], viol[:g],
         cur, has_cur,
     )
@@ -398,8 +444,8 @@ def _search(
             step[a] *= 0.5
         if cnt == 0:
             continue
-        found = _evaluate_batch(
-            p0, psi0, th0, goal, obs, n_flow, reach, prm, cands[m : m + cnt], dt, dpsi_max,
+        found = _evaluate_moved(
+            p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[m : m + cnt], dt, dpsi_max,
             dth_max, theta_max, z_lo, z_hi, w_s, cruise, prune, bound, paths[:cnt],
             cost[m : m + cnt], viol[m : m + cnt], cur, has_cur,
         )
