@@ -1,9 +1,12 @@
 """A 300 s episode with 20 obstacles at dt 0.1 s, through the CLI, start-up included (issue 3).
 
-Times `fluidnav run benchmarks/scenarios/long-transit.yaml --no-plot` as a user runs it (wall
-clock of the whole process, the median of 3 after one warm-up that fills numba's cache), with
+Times `fluidnav run benchmarks/scenarios/long-transit.yaml --no-plot` as a user runs it, with
 the default method (hybrid + rolling + MPC) and with the flow alone (ifds, fixed coefficients,
-rate tracker: the configuration of issue 3). Also `fluidnav --help` for the start-up alone.
+rate tracker: the configuration of issue 3): the wall clock of the whole process (median of 3
+after one warm-up that fills numba's cache) and its CPU time (user + system, the least of the
+3: the steadier figure on a shared machine). Also the same command with a 0.2-s episode, which
+is the start-up alone (imports, numba loading its cached kernels, the envelopes). Target (issue
+14): the default method under 1.5 s.
 
 Run: .venv/bin/python benchmarks/bench_episode.py
 """
@@ -11,27 +14,19 @@ Run: .venv/bin/python benchmarks/bench_episode.py
 from __future__ import annotations
 
 import os
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import yaml
 
+sys.path.insert(0, os.path.dirname(__file__))
+
+from _timing import command_times, target  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 EXE = Path(sys.executable).with_name("fluidnav")
-
-
-def wall(args: list[str], repeat: int = 3) -> float:
-    subprocess.run(args, check=True, capture_output=True)  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(args, check=True, capture_output=True)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+EPISODE_S = 1.5  # the target for the default method
 
 
 def main() -> None:
@@ -44,13 +39,21 @@ def main() -> None:
         flow_only = Path(tmp) / "long-transit-ifds.yaml"
         flow_only.write_text(yaml.safe_dump(data))
         out = os.path.join(tmp, "out")
-        t_help = wall([str(EXE), "--help"])
-        print(f"CLI start-up (fluidnav --help): {t_help:.2f} s")
-        for label, path in (("ifds, fixed coefficients, rate tracker", flow_only),
+        data = yaml.safe_load(scene.read_text())
+        data["name"] = "long-transit-start"
+        data["t_max_s"] = 0.2
+        short = Path(tmp) / "long-transit-start.yaml"
+        short.write_text(yaml.safe_dump(data))
+        print(f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
+        for label, path in (("start-up alone (a 0.2 s episode)", short),
+                            ("ifds, fixed coefficients, rate tracker", flow_only),
                             ("hybrid + rolling + MPC (the default)", scene)):
-            t = wall([str(EXE), "run", str(path), "--out", out, "--force", "--no-plot"])
-            print(f"300 s episode, 20 obstacles, dt 0.1 s, {label}: {t:.2f} s wall"
-                  " (CLI start-up included)")
+            wall, cpu = command_times([str(EXE), "run", str(path), "--out", out, "--force",
+                                       "--no-plot"], repeat=3)
+            print(f"long-transit (300 s, 20 obstacles, dt 0.1 s), {label}: {wall:.2f} s wall, "
+                  f"{cpu:.2f} s CPU (CLI start-up included)")
+        print(target("default-method episode, CLI included (CPU)", cpu, EPISODE_S))
+        print(target("default-method episode, CLI included (wall)", wall, EPISODE_S))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Start-up and per-call costs (issue 14): what a new user waits for before anything happens.
 
-- ``fluidnav --help`` and ``python -c "import fluidnav"``, wall clock of the whole process
-  (median of 7 after a warm-up; target < 0.3 s each);
+- ``fluidnav --help`` and ``python -c "import fluidnav"``: the whole process's CPU time (least
+  of 7 after a warm-up) and wall clock (median); target < 0.3 s each;
 - ``fluidnav.ubar`` at one point, 10 obstacles, against its compiled kernel (target: within
   3x);
 - the flow with 100 obstacles in view against 20 (target: at most 3x): obstacles of 1 to 4 m
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import os
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -28,20 +27,12 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 
 import fluidnav as fn  # noqa: E402
+from _timing import command_times, target  # noqa: E402
 from fluidnav.flow import ubar_point_into  # noqa: E402
 from fluidnav.flow.kernel import weights_into  # noqa: E402
 
 EXE = Path(sys.executable).with_name("fluidnav")
-
-
-def wall(args: list[str], repeat: int = 7) -> float:
-    subprocess.run(args, check=True, capture_output=True)  # warm-up (disk cache, .pyc)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(args, check=True, capture_output=True)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+STARTUP_S = 0.3  # the target of each
 
 
 def least(f: object, number: int = 4000, repeat: int = 15) -> tuple[float, float]:
@@ -72,10 +63,18 @@ def in_view(k: int, rng: np.random.Generator, radius: float = 60.0) -> fn.Obstac
 
 
 def main() -> None:
-    print(f"CLI start-up, fluidnav --help: {wall([str(EXE), '--help']):.3f} s wall (median)")
-    t_import = wall([sys.executable, "-c", "import fluidnav"])
-    t_python = wall([sys.executable, "-c", "pass"])
-    print(f"import fluidnav: {t_import:.3f} s wall (median; python itself {t_python:.3f} s)")
+    print(f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
+    h_wall, h_cpu = command_times([str(EXE), "--help"], repeat=7)
+    print(f"CLI start-up, fluidnav --help: {h_cpu:.3f} s CPU (least), {h_wall:.3f} s wall "
+          "(median)")
+    i_wall, i_cpu = command_times([sys.executable, "-c", "import fluidnav"], repeat=7)
+    p_wall, p_cpu = command_times([sys.executable, "-c", "pass"], repeat=7)
+    print(f"import fluidnav: {i_cpu:.3f} s CPU, {i_wall:.3f} s wall (python itself {p_cpu:.3f} s"
+          f" CPU, {p_wall:.3f} s wall)")
+    for label, cpu, wl in (("fluidnav --help", h_cpu, h_wall),
+                           ("import fluidnav", i_cpu, i_wall)):
+        print(target(f"{label} (CPU)", cpu, STARTUP_S))
+        print(target(f"{label} (wall)", wl, STARTUP_S))
 
     rng = np.random.default_rng(0)
     params = fn.FlowParams(speed=1.5)
