@@ -12,7 +12,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fluidnav.cones.cone import _Cones, _cones
+from fluidnav.cones.cone import _Cones, _cones, _maybe_on_course
+from fluidnav.cones.kernel import any_maybe_on_course
 from fluidnav.cones.reference import cones_numpy
 
 
@@ -82,3 +83,19 @@ def test_other_shapes_fall_back_to_numpy() -> None:
     pa, va, pb, vb, rad = _scene(rng, 3, 4)
     pas = pa + rng.normal(0.0, 1.0, (4, 3))  # one position per obstacle
     _same(_cones(pas, va, pb, vb, rad), cones_numpy(pas, va, pb, vb, rad))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_compiled_prefilter_equals_numpy(dim: int) -> None:
+    rng = np.random.default_rng(10 + dim)
+    seen = set()
+    for _ in range(400):
+        k = int(rng.integers(1, 6))
+        pa, va, pb, vb, rad = _scene(rng, dim, k)
+        want = bool(_maybe_on_course(pa, va, pb, vb, rad).any())
+        assert any_maybe_on_course(pa, va, pb, vb, rad) == want
+        seen.add(want)
+        for j in range(k):  # each obstacle alone, where rounding would show
+            one = bool(_maybe_on_course(pa, va, pb[j:j + 1], vb[j:j + 1], rad[j:j + 1])[0])
+            assert any_maybe_on_course(pa, va, pb[j:j + 1], vb[j:j + 1], rad[j:j + 1]) == one
+    assert seen == {True, False}

@@ -204,7 +204,7 @@ def _vector(name: str, value: ArrayLike, dim: int | None = None) -> FloatArray:
         raise PlannerError(f"{name}: must have 2 or 3 components, got shape {arr.shape}")
     if dim is not None and arr.shape[0] != dim:
         raise PlannerError(f"{name}: must have {dim} components, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise PlannerError(f"{name}: must be finite, got {arr.tolist()}")
     return arr
 

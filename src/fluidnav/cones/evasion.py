@@ -11,8 +11,9 @@ from numpy.typing import ArrayLike
 from ..errors import PlannerError
 from ..geometry import FloatArray
 from ..obstacles import ObstacleSet
-from .cone import _Cones, _cones, _maybe_on_course, _norm, _positive, _threats, _vector
+from .cone import _Cones, _cones, _norm, _positive, _threats, _vector
 from .config import ConeConfig
+from .kernel import any_maybe_on_course
 
 __all__ = ["Evasion", "assess"]
 
@@ -128,13 +129,14 @@ def assess(
     if not config.enabled or len(obstacles) == 0:
         return None
     vel_all = obstacles.velocities
-    moving = np.flatnonzero(np.any(vel_all != 0.0, axis=-1))
+    moving = np.flatnonzero((vel_all != 0.0).any(axis=-1))
     if moving.size == 0:
         return None
     pb = obstacles.centers[moving]
     vb = vel_all[moving]
     big_r = rad[moving] + config.margin_m
-    if not _maybe_on_course(pa, vd, pb, vb, big_r).any():
+    c_ = np.ascontiguousarray
+    if not any_maybe_on_course(c_(pa), c_(vd), c_(pb), c_(vb), big_r):
         return None  # a threat is on a collision course first: skip the cones (exact)
     c = _cones(pa, vd, pb, vb, big_r, v_ref=va)
     threat = _threats(c, omega, config.kappa, config.turn_measure)
@@ -164,7 +166,7 @@ def _checked_radii(obstacles: ObstacleSet, radii: ArrayLike, dim: int) -> FloatA
     rad = np.asarray(radii, dtype=np.float64)
     if rad.shape != (n,):
         raise PlannerError(f"radii: must have shape ({n},), got {rad.shape}")
-    if not np.all(np.isfinite(rad) & (rad >= 0.0)):
+    if not (np.isfinite(rad) & (rad >= 0.0)).all():
         raise PlannerError(f"radii: must be finite and >= 0, got {rad.tolist()}")
     return rad
 

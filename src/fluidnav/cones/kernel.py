@@ -189,3 +189,28 @@ def cones_into(
                 if three:
                     edges[i, k, e, 2] = g2
                     edge_vel[i, k, e, 2] = w2 if ok else math.nan
+
+
+@njit(cache=True)
+def any_maybe_on_course(pa: FloatArray, va: FloatArray, pb: FloatArray, vb: FloatArray,
+                        radius: FloatArray) -> bool:  # pragma: no cover - compiled
+    """``_maybe_on_course(pa, va, pb, vb, radius).any()`` of :mod:`fluidnav.cones.cone` for
+    ``pa``, ``va`` (D,) and K obstacles ``pb``, ``vb`` (K, D), ``radius`` (K,): the same
+    operations, stopping at the first obstacle that passes."""
+    three = pa.shape[0] == 3
+    for k in range(pb.shape[0]):
+        r0 = pb[k, 0] - pa[0]
+        r1 = pb[k, 1] - pa[1]
+        r2 = pb[k, 2] - pa[2] if three else 0.0
+        x0 = va[0] - vb[k, 0]
+        x1 = va[1] - vb[k, 1]
+        x2 = va[2] - vb[k, 2] if three else 0.0
+        c = _dot3(x0, x1, x2, r0, r1, r2)
+        d2 = _dot3(r0, r1, r2, r0, r1, r2)
+        s2 = _dot3(x0, x1, x2, x0, x1, x2)
+        rr = radius[k] * radius[k] * (1.0 + 1e-9)
+        tiny = 1e-12 * (1.0 + d2 * s2)
+        if d2 < 4.0 * D_EPS * D_EPS or (c > -tiny and (d2 <= rr or s2 * d2 - c * c
+                                                        <= rr * s2 + tiny)):
+            return True
+    return False

@@ -200,7 +200,7 @@ def _drift(current: ArrayLike | None, dim: int) -> FloatArray:
     out = np.zeros(3)
     if current is not None:
         c = np.asarray(current, dtype=np.float64).ravel()
-        if c.shape != (dim,) or not np.all(np.isfinite(c)):
+        if c.shape != (dim,) or not np.isfinite(c).all():
             raise PlannerError(f"current: must be {dim} finite numbers, got {c.tolist()}")
         out[:dim] = c
     return out

@@ -518,9 +518,9 @@ def _check_inputs(points: ArrayLike, goal: ArrayLike,
     g = np.asarray(goal, dtype=np.float64)
     if g.shape != (d,):
         raise FlowError(f"goal: must have shape ({d},), got {g.shape}")
-    if not np.all(np.isfinite(pts)):
+    if not np.isfinite(pts).all():
         raise FlowError("points: must be finite, got a NaN or infinite coordinate")
-    if not np.all(np.isfinite(g)):
+    if not np.isfinite(g).all():
         raise FlowError(f"goal: must be finite, got {g.tolist()}")
     return pts, g
 

@@ -55,7 +55,7 @@ def _finite_vec(name: str, value: Any, dim: int) -> FloatArray:
     arr = np.asarray(value, dtype=np.float64)
     if arr.shape != (dim,):
         raise PlannerError(f"{name}: must have shape ({dim},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise PlannerError(f"{name}: must be finite, got {arr.tolist()}")
     return arr
 
@@ -478,7 +478,7 @@ class RollingOptimizer:
             c.prune,
             cands, cost, viol, path, *_current(current, d),
         )
-        if np.any(np.isnan(cost[:m])) or np.any(np.isnan(viol[:m])):
+        if np.isnan(cost[:m]).any() or np.isnan(viol[:m]).any():
             raise PlannerError("rolling: a prediction is not finite (check the obstacles and goal)")
         pi = cands[b].copy()
         self._previous = pi
