@@ -277,10 +277,6 @@ def _weights_ws(
     return n_keep
 
 
-# One function, long: the hot path. Its passes (Gamma and normals, weights, reference
-# velocity, modulation) share per-obstacle scratch arrays allocated once per call and read
-# them in the order written; it is kept whole and unchanged so that the field (and every
-# trajectory) stays the same bit for bit.
 @njit(cache=True)
 def ubar_point_into(
     p: FloatArray, goal: FloatArray, obs: FloatArray, prm: FloatArray, out: FloatArray
@@ -306,7 +302,10 @@ def ubar_scratch(nk: int, d: int) -> tuple[np.ndarray, ...]:  # pragma: no cover
             np.empty((7, d)))
 
 
-# Long, as ubar_point_into (whose body it is, in scratch arrays allocated by the caller).
+# One function, long: the hot path (ubar_point_into's body). Its passes (Gamma and normals,
+# weights, reference velocity, modulation) share per-obstacle scratch arrays, allocated by the
+# caller (once for many points) and read in the order written; it is kept whole and unchanged
+# so that the field (and every trajectory) stays the same bit for bit.
 @njit(cache=True)
 def _ubar_ws(
     p: FloatArray, goal: FloatArray, obs: FloatArray, prm: FloatArray, out: FloatArray,
