@@ -11,6 +11,7 @@ import pytest
 
 from fluidnav import Obstacle, sphere
 from fluidnav.flow import FlowParams, integrate_point_model
+from fluidnav.geometry.solids import obstacle_solid_distance
 from fluidnav.metrics import episode_metrics
 from fluidnav.obstacles import cuboid, cylinder
 from fluidnav.planners.base import PLANNERS
@@ -156,7 +157,7 @@ def test_world_clearance_matches_every_obstacle() -> None:
     world = World(obs, 3)
     for p in rng.uniform(-40, 40, (30, 3)):
         clear, k = world.clearance(p, 0.0, 0.5)
-        dists = [float(o.solid_distance(p)) for o in obs]
+        dists = [float(obstacle_solid_distance(o, p)) for o in obs]
         assert clear == pytest.approx(min(dists) - 0.5, abs=1e-9)
         assert k == int(np.argmin(dists))
         env, k_env = world.envelope_clearance(p, 0.0, 0.5)

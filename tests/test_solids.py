@@ -17,7 +17,7 @@ import pytest
 from scipy.optimize import brentq, minimize
 
 from fluidnav.errors import ObstacleError
-from fluidnav.geometry.solids import solid_distance, solid_row
+from fluidnav.geometry.solids import obstacle_solid_distance, solid_distance, solid_row
 from fluidnav.obstacles import (
     circle,
     cone,
@@ -257,7 +257,7 @@ def test_solid_distance_equals_the_oracle_for_rotated_obstacles(index: int) -> N
         obstacle = _make(shape, params, center, orientation)
         local = _points(rng, shape, params, n)
         world = np.asarray(center) + local @ _rot(orientation, dim).T
-        got = obstacle.solid_distance(world)  # type: ignore[attr-defined]
+        got = obstacle_solid_distance(obstacle, world)
         want = oracle(shape, params, local)
         assert np.max(np.abs(got - want)) < TOL_M, (shape, float(np.max(np.abs(got - want))))
         assert np.any(want < 0) and np.any(want > 0)  # both sides were sampled
@@ -274,10 +274,10 @@ def test_points_near_the_surface_of_a_cone_lying_on_its_side() -> None:
     keep = np.abs(want) < 0.05
     assert keep.sum() > 20
     world = np.asarray((10.0, 0.0, 20.0)) + local[keep] @ _rot(orientation, 3).T
-    assert np.max(np.abs(obstacle.solid_distance(world) - want[keep])) < TOL_M
+    assert np.max(np.abs(obstacle_solid_distance(obstacle, world) - want[keep])) < TOL_M
     below = np.asarray((10.0, 0.0, 20.0)) + np.array([0.0, 0.0, 4.0]) @ _rot(orientation, 3).T
     assert obstacle.distance(below) < 0  # the envelope is mirrored below the base
-    assert abs(float(obstacle.solid_distance(below)) - 4.0) < 1e-12
+    assert abs(float(obstacle_solid_distance(obstacle, below)) - 4.0) < 1e-12
 
 
 @pytest.mark.parametrize("dim", [3, 2])

@@ -18,7 +18,7 @@ from numba import njit
 
 from . import geometry
 from .errors import ObstacleError
-from .geometry import FloatArray, solids
+from .geometry import FloatArray
 from .geometry.superquadric import _apow
 
 __all__ = [
@@ -278,21 +278,6 @@ class Obstacle:
         return geometry.surface_distance(
             self.to_local(points, t), np.array(self.semi_axes), np.array(self.exponents)
         )
-
-    def solid_distance(self, points: Any, t: float = 0.0) -> FloatArray:
-        """Signed distance from points (..., D) to the SOLID this obstacle names (negative
-        inside): what clearance is measured to (:mod:`fluidnav.geometry.solids`).
-
-        Examples
-        --------
-        >>> seamount = cone((0.0, 0.0, 50.0), 10.0, 20.0)
-        >>> p = (0.0, 0.0, 55.0)  # 5 m below the base: inside the envelope, mirrored below it
-        >>> float(seamount.solid_distance(p)), bool(seamount.distance(p) < 0)
-        (5.0, True)
-        """
-        row = solids.solid_row(self.shape, self.solid, self.dim)
-        return solids.solid_distance(self.to_local(points, t), row, np.array(self.semi_axes),
-                                     np.array(self.exponents))
 
 
 # -- named shapes ---------------------------------------------------------------------------

@@ -45,6 +45,7 @@ __all__ = [
     "solid_row",
     "solid_distance_local_one",
     "solid_distance",
+    "obstacle_solid_distance",
 ]
 
 SOLID_ENVELOPE, SOLID_CYLINDER, SOLID_CONE, SOLID_BOX = 0, 1, 2, 3
@@ -222,3 +223,22 @@ def solid_distance(x: object, solid: object, axes: object, exps: object) -> Floa
     if _solid_many(flat, s, a, e, out):
         raise ObstacleError("points: must be finite, got a NaN or an infinity")
     return out.reshape(arr.shape[:-1])
+
+
+def obstacle_solid_distance(obstacle: Any, points: Any, t: float = 0.0) -> FloatArray:
+    """Signed distance from points (..., D) to the SOLID an obstacle names (negative inside):
+    what clearance is measured to. ``obstacle``: a :class:`fluidnav.obstacles.Obstacle` (its
+    shape, user's parameters, pose at ``t``, envelope).
+
+    Examples
+    --------
+    >>> from fluidnav.obstacles import cone
+    >>> seamount = cone((0.0, 0.0, 50.0), 10.0, 20.0)
+    >>> p = (0.0, 0.0, 55.0)  # 5 m below the base: inside the envelope, mirrored below it
+    >>> float(obstacle_solid_distance(seamount, p)), bool(seamount.distance(p) < 0)
+    (5.0, True)
+    """
+    o = obstacle
+    row = solid_row(o.shape, o.solid, o.dim)
+    return solid_distance(o.to_local(points, t), row, np.array(o.semi_axes),
+                          np.array(o.exponents))

@@ -26,6 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import ScenarioError
+from ..geometry.solids import obstacle_solid_distance
 from ..obstacles import Obstacle
 from ..sim.config import Scenario
 
@@ -72,7 +73,7 @@ def _project(o: Obstacle, x: np.ndarray) -> tuple[np.ndarray, float]:
     h = 1e-6 * max(1.0, float(np.max(np.abs(x))))
     d = x.shape[0]
     probes = np.concatenate([x[None, :], x + h * np.eye(d), x - h * np.eye(d)])
-    dist = o.solid_distance(probes)
+    dist = obstacle_solid_distance(o, probes)
     grad = (dist[1 : 1 + d] - dist[1 + d :]) / (2.0 * h)
     n = float(np.linalg.norm(grad))
     return x - dist[0] * grad / max(n, 1e-300), float(dist[0])
@@ -134,7 +135,8 @@ def gap_notes(scenario: Scenario, obstacles: Sequence[Obstacle] | None = None) -
             if not 0.0 < gap < planning:
                 continue
             line = x + np.linspace(0.0, 1.0, 9)[:, None] * (y - x)
-            if any(np.any(o.solid_distance(line) <= 0.0) for k, o in obs if k not in (ka, kb)):
+            if any(np.any(obstacle_solid_distance(o, line) <= 0.0)
+                   for k, o in obs if k not in (ka, kb)):
                 continue
             names = f"{_name(ka, a)} and {_name(kb, b)}"
             if gap < width:
