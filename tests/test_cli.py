@@ -92,7 +92,8 @@ def fake(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Path:
     pictures = SimpleNamespace(
         save_trajectory_png=png,
         save_field_png=lambda sc, plane, *, time_s, path: png(sc, path),
-        animate_run=lambda result, d, mp4=None: [png(result, Path(d) / "animation.gif")],
+        animate_run=lambda result, d, mp4=None, progress=None: [
+            png(result, Path(d) / "animation.gif")],
         write_report=lambda d: png(None, Path(d) / "report.html"),
         load_run=lambda d: fake_episode(load_file(Path(d) / "scenario.yaml").scenario),
     )
@@ -478,3 +479,79 @@ def test_compare_random_encounters_summary() -> None:
         assert scenes == 3 and reached + collided + timeout == 3
     hybrid = rows[1]
     assert int(hybrid[2]) == 3 and float(hybrid[5]) > 0  # all reached, clear
+
+
+# -- machine-readable output ---------------------------------------------------------------------
+
+
+def test_scenarios_json_lists_every_builtin_with_its_dimension_and_obstacles() -> None:
+    res = runner.invoke(cli.app, ["scenarios", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [r["name"] for r in rows] == builtin_names()
+    assert [r["description"] for r in rows] == [d for _, d in builtin_descriptions()]
+    by_name = {r["name"]: r for r in rows}
+    assert by_name["planar"]["dims"] == 2 and by_name["harbour"]["dims"] == 3
+    assert by_name["crossing"]["moving_obstacles"] == 1
+    assert by_name["pillars"] == {**by_name["pillars"], "obstacles": 23, "moving_obstacles": 0}
+
+
+def test_compare_json_gives_every_run_with_every_metric(tmp_path: Path) -> None:
+    """--json: one object per scenario and method, the metrics of metrics.json (rounded the
+    same way), the rate limits; the Markdown table still goes to --markdown."""
+    from fluidnav.bench.suite import with_method
+    from fluidnav.metrics import episode_metrics
+    from fluidnav.runs import jsonable
+    from fluidnav.sim.episode import run_episode
+
+    md = tmp_path / "table.md"
+    res = runner.invoke(cli.app, ["compare", "sphere", "planar", "--methods", "ifds,hybrid",
+                                  "--workers", "1", "--json", "--markdown", str(md)])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [(r["scenario"], r["method"]) for r in rows] == [
+        ("sphere", "ifds"), ("sphere", "hybrid"), ("planar", "ifds"), ("planar", "hybrid")]
+    sc = load_builtin("planar").scenario
+    expected = jsonable(episode_metrics(run_episode(with_method(sc, "hybrid"))))
+    wall = {k for k in expected if k.startswith("planning_ms")}  # wall time: differs
+    assert set(expected) <= set(rows[3]) and wall
+    assert {k: rows[3][k] for k in set(expected) - wall} == {
+        k: v for k, v in expected.items() if k not in wall}
+    assert rows[3]["yaw_rate_limit_dps"] == 15.0 and rows[3]["pitch_rate_limit_dps"] is None
+    assert rows[0]["pitch_rate_limit_dps"] == 10.0
+    assert md.read_text().startswith("| scenario | method | status |")
+    assert len(md.read_text().splitlines()) == 2 + 4
+
+
+def test_compare_encounters_json_names_each_scene(tmp_path: Path) -> None:
+    res = runner.invoke(cli.app, ["compare", "--encounters", "2", "--seed", "5", "--methods",
+                                  "ifds", "--workers", "1", "--dims", "2", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [r["scenario"] for r in rows] == ["5/0", "5/1"]
+    assert all(r["status"] in ("reached", "collided", "timeout") for r in rows)
+
+
+# -- progress ------------------------------------------------------------------------------------
+
+
+def test_progress_says_once_that_it_compiles(capsys: pytest.CaptureFixture[str]) -> None:
+    import numba
+
+    with cli.shell.progress("simulating", total=10.0, unit="s") as prog:
+        prog(0.5)
+        assert prog._done == 5.0
+        for k in (1, 2):  # two fresh kernels, compiled here (no cache)
+            assert numba.njit(lambda x, k=k: x + k)(1) == 1 + k
+        prog.phase("drawing", total=3.0)
+        prog.advance()
+        assert (prog.label, prog._done) == ("drawing", 1.0)
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == f"fluidnav: {cli.shell.COMPILING} (they are cached for the next runs)..."
+    assert err[1].startswith("fluidnav: compiled 2 kernels in ") and len(err) == 2
+
+
+def test_progress_is_silent_when_nothing_compiles(capsys: pytest.CaptureFixture[str]) -> None:
+    with cli.shell.progress("simulating") as prog:
+        prog(1.0)
+    assert capsys.readouterr().err == ""

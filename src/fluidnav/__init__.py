@@ -24,6 +24,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from ._cache import drop_stale_kernels as _drop_stale_kernels
+from ._cache import ensure_cache_dir as _ensure_cache_dir
 from ._version import __version__
 from .errors import (
     FlowError,
@@ -33,6 +35,9 @@ from .errors import (
     PlannerError,
     ScenarioError,
 )
+
+_ensure_cache_dir()  # before any kernel is defined (numba reads NUMBA_CACHE_DIR then)
+_drop_stale_kernels()  # a kernel compiled against another module's old kernel goes
 
 _LAZY: dict[str, str] = {
     # the flow (SPEC 2-4)
@@ -69,12 +74,22 @@ _LAZY: dict[str, str] = {
     "make_planner": "planners.base",
     "check_planner": "planners.base",
     "VehicleParams": "vehicles.params",
+    "Remus100Params": "vehicles.remus100",
+    "TrackerConfig": "tracking.config",
+    "ConstantCurrent": "sim.currents",
+    "ProfileCurrent": "sim.currents",
+    "GriddedCurrent": "sim.currents",
     "VEHICLES": "vehicles.base",
     "make_vehicle": "vehicles.base",
 }
 
 __all__ = [
     "Command",
+    "ConstantCurrent",
+    "GriddedCurrent",
+    "ProfileCurrent",
+    "Remus100Params",
+    "TrackerConfig",
     "EpisodeResult",
     "FlowError",
     "FlowParams",
@@ -157,7 +172,10 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
     )
     from .scenarios.load import load_scenario
     from .sim.config import Scenario
+    from .sim.currents import ConstantCurrent, GriddedCurrent, ProfileCurrent
     from .sim.episode import make_tracker, run_episode
     from .sim.result import EpisodeResult
+    from .tracking.config import TrackerConfig
     from .vehicles.base import VEHICLES, make_vehicle
     from .vehicles.params import VehicleParams
+    from .vehicles.remus100 import Remus100Params

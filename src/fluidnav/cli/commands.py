@@ -14,7 +14,8 @@ from ..errors import FluidnavError, OutputError, ScenarioError
 from . import shell
 from .shell import EXIT_BAD_INPUT, ScenarioArg, _err, _guard, app
 
-__all__ = ["run", "demo", "validate", "schema", "scenarios", "planners", "compare"]
+__all__ = ["run", "demo", "validate", "schema", "scenarios", "planners", "compare",
+           "compile_kernels"]
 
 
 def _fmt(value: Any, spec: str, unit: str) -> str:
@@ -51,22 +52,26 @@ def _run(
     used_seed = loaded.scenario.seed if seed is None else seed
     scenario = dataclasses.replace(loaded.scenario, seed=used_seed)
     run_episode = shell._runner()
-    with shell._progress(loaded.name) as progress:
-        result = run_episode(scenario, seed=used_seed, progress=progress)
-    from ..metrics import episode_metrics
+    with shell.progress(f"simulating {loaded.name}", total=scenario.t_max_s,
+                        unit="s") as prog:
+        result = run_episode(scenario, seed=used_seed, progress=prog)
+        from ..metrics import episode_metrics
 
-    metrics = episode_metrics(result)
-    files = write_run(
-        result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
-        replace_own=replace_own, metrics=metrics,
-    )
-    pictures: list[Path] = []
-    if plot:
-        pictures += shell._picture("trajectory.png", lambda: shell._viz(
-            "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
-    if animate:
-        pictures += shell._picture("the animation", lambda: shell._viz("animate").animate_run(
-            result, out_dir))
+        prog.phase("writing the run directory")
+        metrics = episode_metrics(result)
+        files = write_run(
+            result, as_run_dict(loaded.model, seed=used_seed), out_dir, force=force,
+            replace_own=replace_own, metrics=metrics,
+        )
+        pictures: list[Path] = []
+        if plot:
+            prog.phase("drawing trajectory.png")
+            pictures += shell._picture("trajectory.png", lambda: shell._viz(
+                "plots").save_trajectory_png(result, out_dir / "trajectory.png"))
+        if animate:
+            prog.phase("drawing the animation", total=1.0)
+            pictures += shell._picture("the animation", lambda: shell._viz(
+                "animate").animate_run(result, out_dir, progress=prog))
     record_outputs(out_dir, pictures)
     typer.echo(_summary(loaded.name, metrics, out_dir))
     return loaded, out_dir, files + pictures
@@ -98,9 +103,9 @@ def run(
 ) -> None:
     """Run a scenario and write its results.
 
-    Writes trajectory.csv, guidance.csv, metrics.json, scenario.yaml (as run, every default
-    filled in) and trajectory.png into the output directory, and prints a summary line. Exit 0
-    when the episode ran, whatever its status; 2 on bad input.
+    Writes trajectory.csv, guidance.csv, obstacles.csv, metrics.json, scenario.yaml (as run,
+    every default filled in) and trajectory.png into the output directory, and prints a summary
+    line. Exit 0 when the episode ran, whatever its status; 2 on bad input.
     """
     _run(scenario, out, seed, force=force, replace_own=False, plot=not no_plot, animate=animate)
 
@@ -151,13 +156,42 @@ def schema() -> None:
     typer.echo(json.dumps(json_schema(), indent=2))
 
 
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="Print JSON instead (for programs: jq, pandas).")
+]
+
+
+def _echo_json(value: Any) -> None:
+    """``value`` as indented JSON on stdout: numbers at 12 significant digits, non-finite ones
+    as null (:func:`fluidnav.runs.jsonable`)."""
+    import json
+
+    from ..runs import jsonable
+
+    typer.echo(json.dumps(jsonable(value), indent=2, allow_nan=False))
+
+
 @app.command()
 @_guard
-def scenarios() -> None:
-    """List the built-in scenarios, one line each."""
+def scenarios(as_json: JsonOption = False) -> None:
+    """List the built-in scenarios, one line each.
+
+    With --json, a JSON array of {name, description, dims, obstacles, moving_obstacles}.
+    """
     from ..scenarios.load import builtin_descriptions
 
     rows = builtin_descriptions()
+    if as_json:
+        from ..scenarios.load import load_builtin
+
+        out = []
+        for name, description in rows:
+            sc = load_builtin(name).scenario
+            out.append({"name": name, "description": description, "dims": sc.dims,
+                        "obstacles": len(sc.obstacles),
+                        "moving_obstacles": sum(o.is_moving for o in sc.obstacles)})
+        _echo_json(out)
+        return
     width = max((len(n) for n, _ in rows), default=0)
     for name, description in rows:
         typer.echo(f"{name:<{width}}  {description}")
@@ -177,6 +211,30 @@ def planners() -> None:
         origin = PLANNERS.origin(name)
         where = "" if origin == "built-in" else f" [{origin}]"
         typer.echo(f"{name:<{width}}  {doc[0] if doc else ''}{where}")
+
+
+def _compare_rows(scenes: list[tuple[str, Any]], methods: list[str],
+                  workers: int) -> list[dict[str, Any]]:
+    """:func:`fluidnav.bench.suite.compare`, one episode at a time, with a progress bar."""
+    from ..bench.suite import compare as run_compare
+    from ..bench.suite import run_one
+
+    run_compare([], methods)  # checks the method names
+    jobs = [(name, sc, m) for name, sc in scenes for m in methods]
+    rows: list[dict[str, Any]] = []
+    with shell.progress("running the episodes", total=len(jobs), unit="episodes") as prog:
+        if workers <= 1 or len(jobs) <= 1:
+            for job in jobs:
+                rows.append(run_one(job))
+                prog.advance()
+            return rows
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for row in pool.map(run_one, jobs):
+                rows.append(row)
+                prog.advance()
+    return rows
 
 
 @app.command()
@@ -211,13 +269,18 @@ def compare(
                                       "in 3-D.", min=2, max=3)] = 3,
     rocks: Annotated[int, typer.Option(help="Static obstacles (rocks and pillars) along the "
                                        "track of each random encounter.", min=0, max=100)] = 0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print every run as JSON instead of "
+                                          "the table: one object per scenario and method, with "
+                                          "every metric of metrics.json.")] = False,
 ) -> None:
     """Run scenarios with several methods and print a Markdown table of the results.
 
     ifds: the flow with fixed coefficients; ifds+rolling: with the rolling optimiser;
-    hybrid: with the collision-cone layer too (the default method).
+    hybrid: with the collision-cone layer too (the default method). With --json, a JSON array
+    of one object per scenario (an encounter is named seed/index) and method: scenario,
+    method, every metric of metrics.json, yaw_rate_limit_dps and pitch_rate_limit_dps (null in
+    2-D).
     """
-    from ..bench.suite import compare as run_compare
     from ..bench.suite import markdown_table, summary_table
     from ..scenarios.generate import moving_encounters
     from ..scenarios.load import builtin_names, load_scenario
@@ -231,12 +294,16 @@ def compare(
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        table = summary_table(run_compare(scenes, wanted, workers=workers))
+        rows = _compare_rows(scenes, wanted, workers)
+        table = summary_table(rows)
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
-        rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
+        rows = _compare_rows([(ld.name, ld.scenario) for ld in loaded], wanted, workers)
         table = markdown_table(rows)
-    typer.echo(table, nl=False)
+    if as_json:
+        _echo_json(rows)
+    else:
+        typer.echo(table, nl=False)
     if markdown is not None:
         markdown.write_text(table)
 
@@ -260,10 +327,34 @@ def demo(
     )
     sc = loaded.scenario
     plane = f"z={sc.start[2]:g}" if sc.dims == 3 else "z=0"
-    field = shell._picture("field.png", lambda: shell._viz("field").save_field_png(
-        sc, plane, time_s=0.0, path=out_dir / "field.png"))
+    with shell.progress("drawing field.png", total=0):
+        field = shell._picture("field.png", lambda: shell._viz("field").save_field_png(
+            sc, plane, time_s=0.0, path=out_dir / "field.png"))
     record_outputs(out_dir, field)
     names = ", ".join(p.name for p in files + field)
     typer.echo(f"wrote {out_dir}/: {names}")
 
 
+
+
+@app.command(name="compile")
+@_guard
+def compile_kernels() -> None:
+    """Compile the numba kernels now, as the first run would, so that later runs start at once.
+
+    They are cached beside the package (or in numba's user cache folder, or NUMBA_CACHE_DIR).
+    `make` runs this after installing.
+    """
+    import os
+    import time
+
+    from .. import warmup
+
+    t0 = time.perf_counter()
+    with shell.progress("compiling the kernels", total=len(warmup.WORKLOADS),
+                        unit="workloads", notice=False) as prog:
+        warmup.compile_kernels(progress=prog)
+    n = prog.compiled.count if prog.compiled is not None else 0
+    where = os.environ.get("NUMBA_CACHE_DIR") or "beside the package (or numba's user cache)"
+    typer.echo(f"compiled {n} kernel{'' if n == 1 else 's'} in {time.perf_counter() - t0:.0f} s"
+               f" ({'all were cached already; ' if n == 0 else ''}cache: {where})")

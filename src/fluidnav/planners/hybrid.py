@@ -26,6 +26,8 @@ encounters collide; with the check none does (``tests/test_method.py``).
 Where the flow stalls (a pocket among envelopes, a standing point), the vehicle circles; after
 ``options.escape_after_s`` without progress the planner plans for a subgoal beside the pocket
 until it is out (:mod:`fluidnav.planners._escape`).
+In a current (``observation.current``) the cone layer works with the vehicle's velocity over
+ground and the turn-aware check lets the predicted vehicle drift with the water.
 """
 
 from __future__ import annotations
@@ -68,6 +70,11 @@ class HybridOptions:
         "doc": "Time without progress towards the goal (1 m nearer than ever) after which the "
         "planner seeks a way out of the pocket the flow is caught in, s (0: never).",
         "ge": 0, "le": 1e4})
+def _ground(ob: Observation) -> np.ndarray:
+    """The vehicle's velocity over ground: through the water plus the current it is told."""
+    if ob.current is None:
+        return ob.velocity
+    return np.asarray(ob.velocity, dtype=np.float64) + ob.current
 
 
 @register("hybrid")
@@ -181,7 +188,7 @@ class HybridPlanner:
         closing = ahead.t_cpa_s > 0.0
         if not (closing and ahead.alpha < ahead.beta + self.hold_angle):
             return None
-        now = cone_geometry(ob.position, ob.velocity, pb, vb, big_r)
+        now = cone_geometry(ob.position, _ground(ob), pb, vb, big_r)
         r = pb - ob.position
         best = None
         for e in range(2):
@@ -236,6 +243,7 @@ class HybridPlanner:
             near.velocities, near.radii, vehicle=self.vehicle, yaw_rate=ob.yaw_rate,
             pitch_rate=ob.pitch_rate, horizon_s=self.cone.horizon_s, stop_below=stop_below,
             static=near.static, static_horizon_s=self.cone.static_horizon_s,
+            current=ob.current,
         )
         entered = pred.entered >= 0
         gap = np.where(entered, -math.inf, pred.gap)
@@ -321,7 +329,7 @@ class HybridPlanner:
                 for k in np.flatnonzero(moving):
                     radii[k] = self._bounding_radius(oset.semi_axes[k], oset.exponents[k])
                 evasion = assess(
-                    ob.position, ob.velocity, oset, radii, config=self.cone,
+                    ob.position, _ground(ob), oset, radii, config=self.cone,
                     omega_max=self.vehicle.omega_max(self.dims), speed=self.vehicle.speed_mps,
                     desired_velocity=proposal.direction * ob.speed,
                 )

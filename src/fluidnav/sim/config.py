@@ -17,6 +17,7 @@ from ..planners.base import PlannerConfig
 from ..rolling import RollingConfig
 from ..tracking import TrackerConfig
 from ..vehicles.params import VehicleParams
+from .currents import ConstantCurrent, GriddedCurrent, ProfileCurrent
 
 __all__ = [
     "STALL_PROGRESS_M",
@@ -61,6 +62,9 @@ class Scenario:
     controller (tracker or autopilots) every ``dt_control_s`` (each None: every step, and the
     controller with the planner). The episode ends ``stalled`` when the vehicle has come no
     nearer to its current goal (by :data:`STALL_PROGRESS_M`) for ``stall_s``.
+    controller with the planner). ``current`` is the ocean current
+    (:mod:`fluidnav.sim.currents`); ``current_mps``, a uniform vector, is the older spelling
+    of a constant one.
     """
 
     name: str = "scenario"
@@ -82,6 +86,7 @@ class Scenario:
     depth_limits_m: tuple[float, float] | None = None
     sensor: SensorConfig = field(default_factory=SensorConfig)
     current_mps: tuple[float, ...] | None = None
+    current: ConstantCurrent | ProfileCurrent | GriddedCurrent | None = None
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     obstacles: tuple[Obstacle, ...] = ()
@@ -96,8 +101,28 @@ class Scenario:
         _finite_pos("t_max_s", self.t_max_s)
         _finite_pos("stall_s", self.stall_s)
         _finite_pos("goal.tolerance_m", self.goal_tolerance_m)
+        if self.dims == 3:
+            for where, point in (("start.position_m", self.start),
+                                 ("goal.position_m", self.goal),
+                                 *((f"waypoints_m[{i}]", w) for i, w in enumerate(self.waypoints))):
+                z = float(point[2])
+                if not z >= 0.0:
+                    raise ScenarioError(f"{where}: z is the depth (positive down, 0 at the sea "
+                                        f"surface) and must be >= 0, got {z:g} (above the "
+                                        "surface)")
         for k, o in enumerate(self.obstacles):
-            _require(o.dim == self.dims, f"obstacles[{k}]", f"{self.dims}-D", f"{o.dim}-D")
+            if o.dim != self.dims:
+                use = "circle, ellipse, rectangle or superellipse" if self.dims == 2 else (
+                    "sphere, ellipsoid, cylinder, cone, cuboid or superquadric")
+                name = f" ({o.shape} {o.id!r})" if o.id else f" ({o.shape})"
+                raise ScenarioError(f"obstacles[{k}]{name}: is {o.dim}-D in a {self.dims}-D "
+                                    f"scenario (use {use})")
+        if self.current is not None and self.current_mps is not None:
+            raise ScenarioError(f"current: give either current or current_mps, got both "
+                                f"(current_mps {list(self.current_mps)})")
+        if isinstance(self.current, ProfileCurrent) and self.dims == 2:
+            raise ScenarioError("current.kind: a depth profile needs a 3-D scenario, got "
+                                "'profile' with dims 2")
 
     @property
     def flow_params(self) -> FlowParams:

@@ -21,7 +21,7 @@ from ..geometry import FloatArray
 from ..geometry.solids import SOLID_NCOL, solid_distance_local_one, solid_row
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, Obstacle, ObstacleSet
 
-__all__ = ["World", "Sweep", "SWEEP_TOL_M"]
+__all__ = ["World", "Sweep", "SWEEP_TOL_M", "obstacle_tracks"]
 
 SWEEP_TOL_M = 1e-3
 """Resolution of the swept check along each step, m."""
@@ -146,6 +146,18 @@ class Sweep(NamedTuple):
     """When (s)."""
     contact_t: float
     """When the vehicle first touches a solid (s), NaN when it does not."""
+@njit(cache=True)
+def _move(true: FloatArray, grown: FloatArray, rows: np.ndarray, c0: FloatArray, v: FloatArray,
+          t: float) -> None:  # pragma: no cover - compiled
+    """Rows ``rows`` of both arrays to ``c0 + v t`` at velocity ``v`` (constant velocity)."""
+    for m in range(rows.shape[0]):
+        k = rows[m]
+        for i in range(c0.shape[1]):
+            p = c0[m, i] + v[m, i] * t
+            true[k, C_CENTER + i] = p
+            grown[k, C_CENTER + i] = p
+            true[k, C_VEL + i] = v[m, i]
+            grown[k, C_VEL + i] = v[m, i]
 
 
 class World:
@@ -205,7 +217,16 @@ class World:
         self._cv = np.array(
             [self.obstacles[k].trajectory is None for k in moving], dtype=bool
         )
+        # the constant-velocity ones move as one array operation (the loop runs every step)
+        cv = [k for k in moving if self.obstacles[k].trajectory is None]
+        self._cv_rows = np.array(cv, dtype=np.int64)
+        self._cv_c0 = np.array([self.obstacles[k].center for k in cv],
+                               dtype=np.float64).reshape(len(cv), dims)
+        self._cv_v = np.array([self.obstacles[k].velocity for k in cv],
+                              dtype=np.float64).reshape(len(cv), dims)
         self._t_cached = math.nan
+        self._all = np.arange(n, dtype=np.int64)  # from the last appearance on, all exist
+        self._all_from = float(np.max(self.appear)) if n else -math.inf
 
     def __len__(self) -> int:
         return len(self.obstacles)
@@ -217,14 +238,13 @@ class World:
             self._t_cached = t
             return
         d = self.dims
+        if len(self._cv_rows):
+            _move(self._true, self._grown, self._cv_rows, self._cv_c0, self._cv_v, t)
         for m, k in enumerate(self.moving):
-            o = self.obstacles[k]
             if self._cv[m]:
-                pos = np.asarray(o.center) + np.asarray(o.velocity) * t
-                vel = np.asarray(o.velocity)
-            else:
-                pos = o.position_at(t)
-                vel = o.velocity_at(t)
+                continue
+            o = self.obstacles[k]
+            pos, vel = o.position_at(t), o.velocity_at(t)
             for arr in (self._true, self._grown):
                 arr[k, C_CENTER : C_CENTER + d] = pos
                 arr[k, C_VEL : C_VEL + d] = vel
@@ -232,6 +252,8 @@ class World:
 
     def existing(self, t: float) -> np.ndarray:
         """Indices of the obstacles that exist at ``t``."""
+        if t >= self._all_from:
+            return self._all
         return np.flatnonzero(self.appear <= t)
 
     def positions(self, t: float) -> FloatArray:
@@ -336,3 +358,45 @@ def _stack(obstacles: Sequence[Obstacle], dims: int) -> FloatArray:
 
 def _always(o: Obstacle) -> Obstacle:
     return replace(o, appear_at=None)
+
+
+def obstacle_tracks(
+    obstacles: Sequence[Obstacle], dims: int, t: FloatArray
+) -> tuple[FloatArray, np.ndarray]:
+    """Where every obstacle is at the times ``t``, and whether it exists then.
+
+    Parameters
+    ----------
+    obstacles : sequence of Obstacle
+    dims : int
+        2 or 3.
+    t : (n,) s
+
+    Returns
+    -------
+    centers : (K, n, D) m, NED, the centre of obstacle ``k`` at ``t[j]`` (as the simulation
+        moves it: ``center + velocity t``, or its trajectory interpolated, held at its ends)
+    exists : (K, n) bool, False before the obstacle's ``appear_at``
+
+    Examples
+    --------
+    >>> from fluidnav.obstacles import sphere
+    >>> boat = sphere((0.0, 0.0, 5.0), 2.0, velocity=(1.0, 0.0, 0.0), appear_at=1.0)
+    >>> centers, exists = obstacle_tracks([boat], 3, np.array([0.0, 1.0, 2.5]))
+    >>> centers[0, :, 0].tolist(), exists[0].tolist()
+    ([0.0, 1.0, 2.5], [False, True, True])
+    """
+    t = np.asarray(t, dtype=np.float64)
+    obs = obstacles
+    centers = np.empty((len(obs), t.shape[0], dims))
+    exists = np.ones((len(obs), t.shape[0]), dtype=bool)
+    for k, o in enumerate(obs):
+        if o.trajectory is None:
+            centers[k] = np.asarray(o.center) + np.asarray(o.velocity) * t[:, None]
+        else:
+            tr = np.asarray(o.trajectory)
+            for i in range(o.dim):
+                centers[k, :, i] = np.interp(t, tr[:, 0], tr[:, 1 + i])
+        if o.appear_at is not None:
+            exists[k] = t >= o.appear_at
+    return centers, exists
