@@ -35,9 +35,7 @@ def test_the_default_planner_escapes_the_cup_it_would_stall_in() -> None:
     assert "blocked by" in stuck.reason and "'north'" in stuck.reason
     out = run_episode(with_method(_cup(), "hybrid"))  # the default: escape after 20 s
     assert out.status == "reached"
-    # since the 0.5-s rolling step the way out passes 0.88 m from a wall's solid and 0.79 m
-    # from its envelope (1-s step: > 1 m): 0.21 m of the 1-m margin lost, not yet explained
-    assert float(np.min(out.clearance)) > 0.7 and float(np.min(out.envelope_clearance)) > 0.7
+    assert float(np.min(out.clearance)) > 1.0 and float(np.min(out.envelope_clearance)) > 1.0
 
 
 def test_the_plain_flow_does_not_escape() -> None:

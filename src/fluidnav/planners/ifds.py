@@ -85,9 +85,6 @@ def flow_lookahead(
     return here, target, direction
 
 
-_TURN_SLACK = 1.25  # the circle the vehicle turns on: its rate lags, so wider than U / r_max
-
-
 @register("ifds")
 class IFDSPlanner:
     """Heads along the interfered flow (SPEC 3), the coefficients fixed or rolling (SPEC 5).
@@ -150,7 +147,7 @@ class IFDSPlanner:
     def _goal_in_turn_circle(self, ob: Observation) -> bool:
         """Is the goal, seen from above, inside one of the vehicle's two turning circles?"""
         rel = np.asarray(ob.goal, dtype=np.float64)[:2] - np.asarray(ob.position)[:2]
-        radius = _TURN_SLACK * ob.speed / self.vehicle.max_yaw_rate
+        radius = ob.speed / self.vehicle.max_yaw_rate
         if float(rel @ rel) > 4.0 * radius * radius:
             return False
         c, s = math.cos(ob.heading), math.sin(ob.heading)

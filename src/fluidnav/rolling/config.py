@@ -26,18 +26,20 @@ class RollingConfig:
     horizon_steps : int
         Steps ``N`` of the prediction (>= 1).
     step_s : float
-        Prediction step, s (> 0). The default 0.5 s with N = 20 looks 10 s and ``10 U`` ahead
+        Prediction step, s (> 0). The default 1 s with N = 10 looks 10 s and ``10 U`` ahead
         (15 m at 1.5 m/s): more than twice the turning radius ``U / r_max`` (5.7 m at 15 deg/s),
         so an obstacle is in view while there is still room to turn away from it, and 25 m of
-        closing distance for a head-on obstacle at 1 m/s. The envelopes are checked at the end
-        of every step, so the step sets how closely a predicted path may skim one: with 1-s
-        steps (1.5 m) the optimiser chose coefficients whose path passed the sampled points
-        outside a planning envelope and cut into it between them (the 1-s Euler step is also
-        far from the streamline near an envelope), and in dense static clutter the vehicle
-        lost up to 0.46 m of its 1-m safety margin (6 of 300 random scenes, seed 13, 40-60 m:
-        ``benchmarks/bench_clutter.py``); with 0.5-s steps (0.75 m, 7.5 deg of turn a step)
-        it keeps 0.98 m of it at the least, for about 1.6 times the planning time. A smaller
-        step costs proportionally more steps for the same look-ahead.
+        closing distance for a head-on obstacle at 1 m/s. A step of ``U * step_s`` (1.5 m, or
+        2.5 m relative to an obstacle at 1 m/s) is less than the diameter of any planning
+        envelope (at least 3 m once grown by the default 0.5-m radius and 1-m margin), so a
+        step cannot jump over one, and the per-step turn limit ``r_max * step_s`` (15 deg) is
+        coarse enough to be meaningful for a 1-s Euler step. A smaller step costs
+        proportionally more steps for the same look-ahead. But the envelopes are checked only
+        at the step ends: in dense static clutter (``benchmarks/bench_clutter.py``, 300 scenes
+        of 40-60 m, seed 13) the optimiser chose paths that cut into a planning envelope
+        between its samples, and 6 scenes lost up to 0.46 m of the 1-m margin (all reached);
+        ``step_s=0.5, horizon_steps=20`` kept all but 0.02 m of it, but made the vehicle circle
+        its goal in 1 of 300 random encounters: not the default until that is understood.
     rho0_bounds, sigma0_bounds : (float, float)
         Bounds of the repulsive and tangential coefficients (0 < low <= high).
     theta_bounds : (float, float)
@@ -83,8 +85,8 @@ class RollingConfig:
     """
 
     enabled: bool = True
-    horizon_steps: int = 20
-    step_s: float = 0.5
+    horizon_steps: int = 10
+    step_s: float = 1.0
     rho0_bounds: tuple[float, float] = (0.1, 3.0)
     sigma0_bounds: tuple[float, float] = (0.05, 3.0)
     theta_bounds: tuple[float, float] = (-math.pi, math.pi)

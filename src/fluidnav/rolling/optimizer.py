@@ -301,7 +301,7 @@ class RollingOptimizer:
     >>> obs = ObstacleSet.from_obstacles([sphere((50.0, 0.0, 10.0), 10.0)])
     >>> res = opt.optimize([30.0, 0.0, 10.0], 0.0, 0.0, [100.0, 0.0, 10.0], obs)
     >>> res.feasible, res.predicted.shape
-    (True, (21, 3))
+    (True, (11, 3))
     >>> bool(res.params.sigma0 >= 0.05)
     True
     """
