@@ -110,11 +110,10 @@ def trajectory_csv(result: EpisodeResult) -> str:
         result.t, result.position[:, 0], result.position[:, 1], z, deg(result.psi),
         deg(result.theta), deg(result.r), deg(result.q), result.speed,
     )]
-    envelope = (result.envelope_clearance if result.envelope_clearance is not None
-                else np.full(len(result), np.nan))
     cols.append([str(m) for m in result.mode])
     cols.append(number_texts(result.clearance))
-    cols.append(number_texts(envelope))
+    cols.append(number_texts(result.envelope_clearance if result.envelope_clearance is not None
+                             else np.full(len(result), np.nan)))
     cols.extend(number_texts(result.extra[c]) for c in extra)
     return _csv_text(TRAJECTORY_COLUMNS + tuple(extra), cols)
 

@@ -23,11 +23,12 @@ second obstacle arrives while the vehicle is still turning. A command that comes
 nearest heading that does not (``evade``). With the cone layer alone 4 of 300 random
 encounters collide; with the check none does (``tests/test_method.py``).
 
+In a current (``observation.current``) the cone layer works with the vehicle's velocity over
+ground and the turn-aware check lets the predicted vehicle drift with the water.
+
 Where the flow stalls (a pocket among envelopes, a standing point), the vehicle circles; after
 ``options.escape_after_s`` without progress the planner plans for a subgoal beside the pocket
 until it is out (:mod:`fluidnav.planners._escape`).
-In a current (``observation.current``) the cone layer works with the vehicle's velocity over
-ground and the turn-aware check lets the predicted vehicle drift with the water.
 """
 
 from __future__ import annotations
@@ -62,6 +63,13 @@ class _Near(NamedTuple):
     static: ObstacleSet
 
 
+def _ground(ob: Observation) -> np.ndarray:
+    """The vehicle's velocity over ground: through the water plus the current it is told."""
+    if ob.current is None:
+        return ob.velocity
+    return np.asarray(ob.velocity, dtype=np.float64) + ob.current
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class HybridOptions:
     """The hybrid planner's own keys under ``planner.options``."""
@@ -70,11 +78,6 @@ class HybridOptions:
         "doc": "Time without progress towards the goal (1 m nearer than ever) after which the "
         "planner seeks a way out of the pocket the flow is caught in, s (0: never).",
         "ge": 0, "le": 1e4})
-def _ground(ob: Observation) -> np.ndarray:
-    """The vehicle's velocity over ground: through the water plus the current it is told."""
-    if ob.current is None:
-        return ob.velocity
-    return np.asarray(ob.velocity, dtype=np.float64) + ob.current
 
 
 @register("hybrid")

@@ -60,11 +60,10 @@ class Scenario:
     Positions are NED metres with length ``dims`` (2 or 3). ``heading`` and ``pitch`` in rad.
     The vehicle integrates every ``dt_s``; the planner runs every ``dt_plan_s`` and the
     controller (tracker or autopilots) every ``dt_control_s`` (each None: every step, and the
-    controller with the planner). The episode ends ``stalled`` when the vehicle has come no
-    nearer to its current goal (by :data:`STALL_PROGRESS_M`) for ``stall_s``.
     controller with the planner). ``current`` is the ocean current
     (:mod:`fluidnav.sim.currents`); ``current_mps``, a uniform vector, is the older spelling
-    of a constant one.
+    of a constant one. The episode ends ``stalled`` when the vehicle has come no
+    nearer to its current goal (by :data:`STALL_PROGRESS_M`) for ``stall_s``.
     """
 
     name: str = "scenario"

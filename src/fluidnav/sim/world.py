@@ -70,6 +70,20 @@ def _nearest_surface(
     return best, best_k
 
 
+@njit(cache=True)
+def _move(true: FloatArray, grown: FloatArray, rows: np.ndarray, c0: FloatArray, v: FloatArray,
+          t: float) -> None:  # pragma: no cover - compiled
+    """Rows ``rows`` of both arrays to ``c0 + v t`` at velocity ``v`` (constant velocity)."""
+    for m in range(rows.shape[0]):
+        k = rows[m]
+        for i in range(c0.shape[1]):
+            p = c0[m, i] + v[m, i] * t
+            true[k, C_CENTER + i] = p
+            grown[k, C_CENTER + i] = p
+            true[k, C_VEL + i] = v[m, i]
+            grown[k, C_VEL + i] = v[m, i]
+
+
 # Long for a kernel: the earliest-contact search and the least-clearance search share the
 # evaluations, the Lipschitz bound and one explicit stack (numba has no recursion worth using).
 @njit(cache=True, nogil=True)
@@ -146,18 +160,6 @@ class Sweep(NamedTuple):
     """When (s)."""
     contact_t: float
     """When the vehicle first touches a solid (s), NaN when it does not."""
-@njit(cache=True)
-def _move(true: FloatArray, grown: FloatArray, rows: np.ndarray, c0: FloatArray, v: FloatArray,
-          t: float) -> None:  # pragma: no cover - compiled
-    """Rows ``rows`` of both arrays to ``c0 + v t`` at velocity ``v`` (constant velocity)."""
-    for m in range(rows.shape[0]):
-        k = rows[m]
-        for i in range(c0.shape[1]):
-            p = c0[m, i] + v[m, i] * t
-            true[k, C_CENTER + i] = p
-            grown[k, C_CENTER + i] = p
-            true[k, C_VEL + i] = v[m, i]
-            grown[k, C_VEL + i] = v[m, i]
 
 
 class World:
@@ -315,8 +317,8 @@ class World:
         if rows.size == 0:
             return math.inf, -1
         dist, k = _nearest_surface(
-            np.asarray(position, dtype=np.float64), 0.0, self._true, self.bound_true,
-            rows.astype(np.int64), solid,
+            np.asarray(position, dtype=np.float64), 0.0, self._true, self.bound_true, rows,
+            solid,
         )
         return dist - radius, int(k)
 
