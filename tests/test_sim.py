@@ -11,6 +11,7 @@ import pytest
 
 from fluidnav import Obstacle, sphere
 from fluidnav.flow import FlowParams, integrate_point_model
+from fluidnav.geometry.solids import obstacle_solid_distance
 from fluidnav.metrics import episode_metrics
 from fluidnav.obstacles import cuboid, cylinder
 from fluidnav.planners.base import PLANNERS
@@ -35,6 +36,7 @@ def _reference_scenario(case: dict) -> Scenario:
         name="reference", dims=dims, dt_s=p["dt"], t_max_s=p["dt"] * p["max_steps"],
         stall_s=2.0 * p["dt"] * p["max_steps"],  # the point model has no stall rule: run it out
         vehicle=VehicleParams(model="point", speed_mps=p["U"], radius_m=0.0),
+        stall_s=1e6,  # the reference integrates on where the flow stalls: so does the episode
         start=tuple(case["start"]), goal=tuple(case["goal"]), goal_tolerance_m=p["tol"],
         sensor=SensorConfig(range_m=1e5),
         planner=PlannerConfig(
@@ -156,7 +158,7 @@ def test_world_clearance_matches_every_obstacle() -> None:
     world = World(obs, 3)
     for p in rng.uniform(-40, 40, (30, 3)):
         clear, k = world.clearance(p, 0.0, 0.5)
-        dists = [float(o.solid_distance(p)) for o in obs]
+        dists = [float(obstacle_solid_distance(o, p)) for o in obs]
         assert clear == pytest.approx(min(dists) - 0.5, abs=1e-9)
         assert k == int(np.argmin(dists))
         env, k_env = world.envelope_clearance(p, 0.0, 0.5)
