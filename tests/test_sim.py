@@ -34,7 +34,6 @@ def _reference_scenario(case: dict) -> Scenario:
     )
     return Scenario(
         name="reference", dims=dims, dt_s=p["dt"], t_max_s=p["dt"] * p["max_steps"],
-        stall_s=2.0 * p["dt"] * p["max_steps"],  # the point model has no stall rule: run it out
         vehicle=VehicleParams(model="point", speed_mps=p["U"], radius_m=0.0),
         stall_s=1e6,  # the reference integrates on where the flow stalls: so does the episode
         start=tuple(case["start"]), goal=tuple(case["goal"]), goal_tolerance_m=p["tol"],
