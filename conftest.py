@@ -11,7 +11,7 @@ OPTIONAL = {
     "src/fluidnav/export/gym.py": "gymnasium",
     "src/fluidnav/sim/netcdf.py": "xarray",
     "src/fluidnav/bench/dask.py": "distributed",
-    "src/fluidnav/planners/orca.py": "rvo2",
+    "src/fluidnav/planners/orca.py": "pyrvo",
 }
 
 collect_ignore = [path for path, package in OPTIONAL.items()

@@ -44,6 +44,8 @@ def test_registry_names() -> None:
 @pytest.mark.parametrize("dims", [2, 3])
 @pytest.mark.parametrize("name", PLANNERS.names())
 def test_every_registered_planner_builds_from_a_scenario_and_passes(dims: int, name: str) -> None:
+    for module in getattr(PLANNERS.get(name), "requires", ()):
+        pytest.importorskip(module, reason=f"planner {name!r} needs {module} (its extra)")
     start, goal = ((0.0, 0.0, 10.0), (100.0, 0.0, 10.0)) if dims == 3 else ((0.0, 0.0),
                                                                             (100.0, 0.0))
     sc = Scenario(dims=dims, start=start, goal=goal, planner=PlannerConfig(name=name))

@@ -13,6 +13,7 @@ from ..flow.kernel import ubar_point_into
 from ..geometry import FloatArray
 from ..rolling import RollingConfig, RollingOptimizer
 from ..vehicles.params import VehicleParams
+from ._common import goal_in_turn_circle
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -146,14 +147,8 @@ class IFDSPlanner:
 
     def _goal_in_turn_circle(self, ob: Observation) -> bool:
         """Is the goal, seen from above, inside one of the vehicle's two turning circles?"""
-        rel = np.asarray(ob.goal, dtype=np.float64)[:2] - np.asarray(ob.position)[:2]
-        radius = ob.speed / self.vehicle.max_yaw_rate
-        if float(rel @ rel) > 4.0 * radius * radius:
-            return False
-        c, s = math.cos(ob.heading), math.sin(ob.heading)
-        side = -s * rel[0] + c * rel[1]  # to starboard (+) or port (-)
-        ahead = c * rel[0] + s * rel[1]
-        return bool(ahead * ahead + (abs(side) - radius) ** 2 < radius * radius)
+        return goal_in_turn_circle(ob.position, ob.heading, ob.goal, ob.speed,
+                                   self.vehicle.max_yaw_rate)
 
     def plan(self, observation: Observation) -> Command:
         """Head along the flow at the look-ahead point."""

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..vehicles.params import VehicleParams
+from ._common import steer
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -26,32 +27,34 @@ class StraightPlanner:
     >>> cmd = p.plan(Observation(t=0.0, position=np.zeros(2), velocity=np.array([1.5, 0.0]),
     ...     heading=0.0, pitch=0.0, speed=1.5, goal=np.array([30.0, 40.0]),
     ...     obstacles=ObstacleSet.empty(2)))
-    >>> cmd.target.tolist(), round(math.degrees(cmd.path_psi), 2)
+    >>> cmd.target.tolist(), round(float(np.degrees(cmd.path_psi)), 2)
     ([3.0, 4.0], 53.13)
     """
 
     name = "straight"
 
-    def __init__(self, dims: int = 3, *, lookahead_m: float = 5.0) -> None:
+    def __init__(self, dims: int = 3, *, lookahead_m: float = 5.0,
+                 vehicle: VehicleParams | None = None) -> None:
         self.dims = dims
         self.lookahead_m = lookahead_m
+        self.vehicle = vehicle if vehicle is not None else VehicleParams()
 
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> StraightPlanner:
         """Steers to a point ``tracker.lookahead_m`` ahead on the line to the goal."""
-        return cls(scenario.dims, lookahead_m=scenario.tracker.lookahead_m)
+        return cls(scenario.dims, lookahead_m=scenario.tracker.lookahead_m,
+                   vehicle=scenario.vehicle)
 
     def reset(self, seed: int | None = None) -> None:
         """Nothing to forget."""
 
     def plan(self, observation: Observation) -> Command:
-        """The line from the vehicle to the goal."""
-        p = np.asarray(observation.position, dtype=np.float64)
-        to_goal = np.asarray(observation.goal, dtype=np.float64) - p
+        """The line from the vehicle to the goal (the turning-circle rule of every planner,
+        :func:`~fluidnav.planners._common.steer`, applies)."""
+        ob = observation
+        p = np.asarray(ob.position, dtype=np.float64)
+        to_goal = np.asarray(ob.goal, dtype=np.float64) - p
         dist = float(np.linalg.norm(to_goal))
         direction = to_goal / dist if dist > 0.0 else np.eye(self.dims)[0]
-        target = p + direction * min(dist, self.lookahead_m)
-        psi = math.atan2(direction[1], direction[0])
-        theta = (math.atan2(-direction[2], math.hypot(direction[0], direction[1]))
-                 if self.dims == 3 else 0.0)
-        return Command(direction=direction, target=target, path_psi=psi, path_theta=theta)
+        cmd = steer(ob, direction, self.vehicle, min(dist, self.lookahead_m))
+        return cmd
