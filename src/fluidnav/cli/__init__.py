@@ -6,7 +6,7 @@ adds its commands to the app when imported.
 
 from __future__ import annotations
 
-from . import commands, pictures  # noqa: F401  (they register their commands)
+from . import bench, commands, pictures  # noqa: F401  (they register their commands)
 from .shell import CliError, app, main
 
 __all__ = ["app", "main", "CliError"]
