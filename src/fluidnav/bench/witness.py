@@ -149,7 +149,7 @@ def witness_clearance(path: FloatArray, n: int, dt: float, data: FloatArray,
                                    data[k, C_EXPS:C_EXPS + d]) - radius
             if c < best:
                 best = c
-                if best < stop_below:
+                if best < stop_below and stop_below < math.inf:
                     return best
     return best
 
