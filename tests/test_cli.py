@@ -469,8 +469,10 @@ def test_compare_random_encounters_summary() -> None:
     res = runner.invoke(cli.app, ["compare", "--encounters", "3", "--seed", "5", "--methods",
                                   "ifds,hybrid", "--workers", "1", "--dims", "2"])
     assert res.exit_code == 0, res.output
-    lines = res.output.strip().splitlines()
+    lines = res.stdout.strip().splitlines()
     assert lines[0].startswith("| method | scenes | reached | collided | timeout |")
+    # the progress goes to stderr: a line every 10 % when it is not a terminal
+    assert res.stderr.splitlines()[-1].startswith("compare: 6/6 episodes, ")
     rows = [ln.split("|")[1:-1] for ln in lines[2:]]
     assert [r[0].strip() for r in rows] == ["ifds", "hybrid"]
     for r in rows:

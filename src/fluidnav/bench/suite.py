@@ -81,20 +81,33 @@ def compare(
     methods: Sequence[str] = tuple(METHODS),
     *,
     workers: int = 1,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every scenario with every method; rows in the order scenario, method.
 
-    ``workers > 1`` runs them in that many local processes (the results are the same).
+    ``workers > 1`` runs them in that many local processes (the results are the same);
+    ``progress`` is called with (episodes done, episodes in all) as they finish.
     """
     unknown = [m for m in methods if m not in METHODS and m not in PLANNERS]
     if unknown:
         raise ScenarioError(f"method: must be one of {', '.join(_methods())}, got "
                             f"{unknown[0]!r}")
     jobs = [(name, sc, m) for name, sc in scenarios for m in methods]
+    rows: list[dict[str, Any]] = []
+    if progress is not None:
+        progress(0, len(jobs))
     if workers <= 1:
-        return [run_one(j) for j in jobs]
+        for j in jobs:
+            rows.append(run_one(j))
+            if progress is not None:
+                progress(len(rows), len(jobs))
+        return rows
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(run_one, jobs))
+        for row in pool.map(run_one, jobs):
+            rows.append(row)
+            if progress is not None:
+                progress(len(rows), len(jobs))
+    return rows
 
 
 def _fmt(x: Any, nd: int = 2) -> str:

@@ -223,13 +223,19 @@ def compare(
     if encounters and names:
         raise ScenarioError(f"names: give scenario names or --encounters, not both (got "
                             f"{len(names)} names and --encounters {encounters})")
+    from .bench import counting_progress
+
     if encounters:
         scenes = [(f"{seed}/{i}", sc) for i, sc in
                   enumerate(moving_encounters(seed, encounters, dims=dims, rocks=rocks))]
-        table = summary_table(run_compare(scenes, wanted, workers=workers))
+        with counting_progress("compare") as progress:
+            table = summary_table(run_compare(scenes, wanted, workers=workers,
+                                              progress=progress))
     else:
         loaded = [load_scenario(n) for n in (names or builtin_names())]
-        rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted, workers=workers)
+        with counting_progress("compare") as progress:
+            rows = run_compare([(ld.name, ld.scenario) for ld in loaded], wanted,
+                               workers=workers, progress=progress)
         table = markdown_table(rows)
     typer.echo(table, nl=False)
     if markdown is not None:
