@@ -2,7 +2,9 @@
 
 A run directory holds ``trajectory.csv`` (one row per step, :data:`TRAJECTORY_COLUMNS` then the
 vehicle model's own columns), ``guidance.csv`` (the guidance point while evading),
-``metrics.json``, ``scenario.yaml`` (the scenario as run) and the pictures the CLI adds, plus
+``obstacles.csv`` (the moving obstacles' centres at every step, the static ones' once),
+``metrics.json``,
+``scenario.yaml`` (the scenario as run) and the pictures the CLI adds, plus
 the marker :data:`MARKER`, which lists the files fluidnav wrote there. The marker is what lets
 ``fluidnav demo`` re-run into its own directory: a directory is replaced only when everything in
 it is listed in its marker, and never when it holds anything fluidnav did not write.
@@ -21,10 +23,13 @@ Examples
 >>> result = run_episode(loaded.scenario)
 >>> d = pathlib.Path(tempfile.mkdtemp()) / "run"
 >>> [p.name for p in write_run(result, as_run_dict(loaded.model), d)]
-['trajectory.csv', 'guidance.csv', 'metrics.json', 'scenario.yaml']
+['trajectory.csv', 'guidance.csv', 'obstacles.csv', 'metrics.json', 'scenario.yaml']
 >>> back = load_run(d)
->>> back.status, bool((back.position == result.position).all())
+>>> back.status, bool(np.allclose(back.position, result.position, rtol=1e-11, atol=0))
 ('reached', True)
+
+Every number is written at 12 significant digits (:mod:`fluidnav.numbers`), so the files hold
+``1.5``, not ``1.5000000000000002``.
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ import io
 import json
 import math
 import os
+import shutil
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -41,8 +47,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .errors import FluidnavError, OutputError, ScenarioError
+from .numbers import clean_float, number_text, number_texts
 from .scenarios.dump import dump_yaml
 from .sim.result import MODES, EpisodeResult
+from .sim.world import obstacle_tracks
 
 if TYPE_CHECKING:  # pragma: no cover
     from .sim.config import Scenario
@@ -52,8 +60,10 @@ __all__ = [
     "RUN_FILES",
     "TRAJECTORY_COLUMNS",
     "GUIDANCE_COLUMNS",
+    "OBSTACLE_COLUMNS",
     "trajectory_csv",
     "guidance_csv",
+    "obstacles_csv",
     "write_trajectory",
     "check_out_dir",
     "write_run",
@@ -61,6 +71,7 @@ __all__ = [
     "metrics_json",
     "jsonable",
     "written_by_fluidnav",
+    "is_bag",
     "load_run",
     "read_metrics",
 ]
@@ -73,45 +84,90 @@ TRAJECTORY_COLUMNS = (
 
 GUIDANCE_COLUMNS = ("t_s", "target_x_m", "target_y_m", "target_z_m", "threat")
 
+OBSTACLE_COLUMNS = ("t_s", "obstacle", "x_m", "y_m", "z_m")
+"""The columns of ``obstacles.csv``: an obstacle's centre (NED) at a time."""
+
 
 # -- writing the trajectory ---------------------------------------------------------------------
 
 
-def trajectory_csv(result: EpisodeResult) -> str:
-    """The trajectory as CSV text (``TRAJECTORY_COLUMNS``), deterministic to the bit."""
+def _csv_text(header: Iterable[str], columns: list[list[str]]) -> str:
+    """CSV text of a header and columns of cells (each column a list of strings)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
+    w.writerow(tuple(header))
+    w.writerows(zip(*columns, strict=True))
+    return buf.getvalue()
+
+
+def trajectory_csv(result: EpisodeResult) -> str:
+    """The trajectory as CSV text (``TRAJECTORY_COLUMNS``), deterministic to the bit; every
+    number at :data:`~fluidnav.numbers.SIGNIFICANT_DIGITS` significant digits."""
     extra = list(result.extra)
-    w.writerow(TRAJECTORY_COLUMNS + tuple(extra))
     z = result.position[:, 2] if result.dims == 3 else np.zeros(len(result))
     deg = np.degrees
-    cols = (
+    cols = [number_texts(c) for c in (
         result.t, result.position[:, 0], result.position[:, 1], z, deg(result.psi),
         deg(result.theta), deg(result.r), deg(result.q), result.speed,
-    )
-    for j in range(len(result)):
-        row = [repr(float(c[j])) for c in cols]
-        row.append(str(result.mode[j]))
-        row.append(repr(float(result.clearance[j])))
-        row.extend(repr(float(result.extra[c][j])) for c in extra)
-        w.writerow(row)
-    return buf.getvalue()
+    )]
+    cols.append([str(m) for m in result.mode])
+    cols.append(number_texts(result.clearance))
+    cols.extend(number_texts(result.extra[c]) for c in extra)
+    return _csv_text(TRAJECTORY_COLUMNS + tuple(extra), cols)
+
 
 def guidance_csv(result: EpisodeResult) -> str:
     """Guidance targets while evading (``GUIDANCE_COLUMNS``), one row per evading sample."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(GUIDANCE_COLUMNS)
     ids = [o.id or f"obstacle{k}" for k, o in enumerate(result.scenario.obstacles)]
-    for j in np.flatnonzero(result.threat >= 0):
-        tgt = list(result.target[j]) + ([0.0] if result.dims == 2 else [])
-        w.writerow([repr(float(result.t[j]))] + [repr(float(x)) for x in tgt]
-                   + [ids[int(result.threat[j])]])
-    return buf.getvalue()
+    rows = np.flatnonzero(result.threat >= 0)
+    target = result.target[rows]
+    cols = [number_texts(result.t[rows])]
+    cols += [number_texts(target[:, i]) for i in range(result.dims)]
+    if result.dims == 2:
+        cols.append(number_texts(np.zeros(len(rows))))
+    cols.append([ids[int(k)] for k in result.threat[rows]])
+    return _csv_text(GUIDANCE_COLUMNS, cols)
+
+
+def _cell(text: str) -> str:
+    """One CSV cell, quoted as the csv module would when it needs to be."""
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def obstacles_csv(result: EpisodeResult) -> str:
+    """Where the obstacles are (``OBSTACLE_COLUMNS``): a moving obstacle at every sample while
+    it exists, a static one once, at the first sample it exists (it stays there).
+
+    Rows in time order, and at one time in the scenario's order; ``obstacle`` is the id
+    (``obstacle<k>`` for one without); ``z_m`` is 0 in 2-D. (A static obstacle at every
+    sample would make the file of a 300 s run among 20 obstacles 2.5 MB, mostly repeats.)
+    """
+    sc = result.scenario
+    centers, exists = obstacle_tracks(sc.obstacles, sc.dims, result.t)
+    times = number_texts(result.t)
+    pad = ["0.0"] if sc.dims == 2 else []
+    rows: list[tuple[int, int, str]] = []  # (sample, obstacle, text after the time)
+    for k, o in enumerate(sc.obstacles):
+        when = np.flatnonzero(exists[k])
+        if not when.size:
+            continue
+        name = _cell(o.id or f"obstacle{k}")
+        if o.is_moving:
+            xyz = [number_texts(centers[k, when, i]) for i in range(sc.dims)]
+            rows += [(int(j), k, ",".join((name, *cells, *pad)))
+                     for j, *cells in zip(when.tolist(), *xyz, strict=True)]
+        else:
+            cells = [number_text(float(x)) for x in centers[k, 0]]
+            rows.append((int(when[0]), k, ",".join((name, *cells, *pad))))
+    rows.sort(key=lambda r: (r[0], r[1]))
+    body = "".join(f"{times[j]},{text}\n" for j, _, text in rows)
+    return ",".join(OBSTACLE_COLUMNS) + "\n" + body
+
 
 def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
     """Write ``trajectory.csv`` and ``guidance.csv`` into ``directory``."""
-    directory = Path(directory)
     directory = Path(directory)
     (directory / "trajectory.csv").write_text(trajectory_csv(result))
     (directory / "guidance.csv").write_text(guidance_csv(result))
@@ -123,25 +179,30 @@ def write_trajectory(result: EpisodeResult, directory: str | Path) -> None:
 MARKER = ".fluidnav-run.json"
 """Name of the marker file in a run directory."""
 
-RUN_FILES = ("trajectory.csv", "guidance.csv", "metrics.json", "scenario.yaml")
+RUN_FILES = ("trajectory.csv", "guidance.csv", "obstacles.csv", "metrics.json", "scenario.yaml")
 """What :func:`write_run` writes (besides the marker)."""
 
 
 def jsonable(value: Any) -> Any:
-    """``value`` with numpy scalars as Python numbers and non-finite floats as ``None``."""
+    """``value`` with numpy scalars and arrays as Python numbers and lists, floats at 12
+    significant digits (:func:`~fluidnav.numbers.clean_float`) and non-finite floats as
+    ``None``."""
     if isinstance(value, Mapping):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
     if hasattr(value, "item") and callable(value.item) and getattr(value, "ndim", 1) == 0:
         value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
+    if isinstance(value, float):
+        return clean_float(value) if math.isfinite(value) else None
     return value
 
 
 def metrics_json(metrics: Mapping[str, Any]) -> str:
-    """Metrics as JSON text: sorted keys, indent 2, ``inf``/``NaN`` as ``null``."""
+    """Metrics as JSON text: sorted keys, indent 2, numbers at 12 significant digits,
+    ``inf``/``NaN`` as ``null``."""
     return json.dumps(jsonable(metrics), sort_keys=True, indent=2, allow_nan=False) + "\n"
 
 
@@ -168,6 +229,13 @@ def written_by_fluidnav(directory: str | Path) -> bool:
         return False
     present = {e.name for e in d.iterdir()}
     return present <= set(files) | {MARKER}
+
+
+def is_bag(path: Path) -> bool:
+    """A directory holding nothing but a rosbag2's metadata and MCAP files (what
+    ``fluidnav export ros2`` adds to a run directory)."""
+    return path.is_dir() and all(
+        p.is_file() and (p.name == "metadata.yaml" or p.suffix == ".mcap") for p in path.iterdir())
 
 
 def _write_marker(directory: Path, files: Iterable[str]) -> None:
@@ -277,6 +345,7 @@ def write_run(
     texts = {
         "trajectory.csv": trajectory_csv(result),
         "guidance.csv": guidance_csv(result),
+        "obstacles.csv": obstacles_csv(result),
         "metrics.json": metrics_json(metrics),
         "scenario.yaml": dump_yaml(dict(run_dict)),
     }
@@ -287,6 +356,8 @@ def write_run(
             stale = d / name
             if stale.is_file() and name not in texts:
                 stale.unlink()
+            elif is_bag(stale):  # an exported ROS 2 bag of the earlier run
+                shutil.rmtree(stale)
         paths = []
         for name, text in texts.items():
             _atomic_write(d / name, text)

@@ -33,6 +33,7 @@ from ..errors import FluidnavError, ScenarioError
 from ..obstacles import SHAPES_2D, SHAPES_3D, Obstacle
 from ..planners.base import PLANNERS, PlannerConfig
 from ..sim.config import Scenario, SensorConfig, TrackerConfig
+from ..sim.currents import CURRENTS
 from ..vehicles import VEHICLES
 from . import keys as K
 from . import schema as S
@@ -239,6 +240,22 @@ def _vehicle(m: S.ScenarioModel) -> Any:
     return K.section_from_model(cls.Params, m.vehicle, "vehicle")
 
 
+def _current(m: S.ScenarioModel) -> Any:
+    """The ``current`` section as its dataclass (None when absent)."""
+    if m.current is None:
+        return None
+    if m.current_mps is not None:
+        raise _fail("current", "give either current or current_mps, not both")
+    cls = CURRENTS[m.current.kind]
+    spec = K.section_from_model(cls, m.current, "current")
+    if m.current.kind == "constant":
+        _check_len("current.velocity_mps", list(spec.velocity_mps), m.dims)
+    if m.current.kind == "profile" and m.dims == 2:
+        raise _fail("current.kind", "a depth profile needs a 3-D scenario, got 'profile' "
+                    "with dims 2")
+    return spec
+
+
 def _planner(m: S.ScenarioModel) -> PlannerConfig:
     p: Any = m.planner
     if p.name not in PLANNERS:
@@ -248,14 +265,20 @@ def _planner(m: S.ScenarioModel) -> PlannerConfig:
     return replace(config, options=_planner_options(p.name, dict(p.options)))
 
 
+def _check_family(k: int, shape: Any, dims: Any) -> None:
+    """A 3-D shape in a 2-D scenario (or the reverse): one line naming the shapes to use."""
+    where = f"obstacles[{k}].shape"
+    if shape in SHAPES_3D and dims == 2:
+        raise _fail(where, f"{shape!r} is a 3-D shape, in a 2-D scenario (use one of "
+                    f"{', '.join(SHAPES_2D)}, with [x, y] positions)")
+    if shape in SHAPES_2D and dims == 3:
+        raise _fail(where, f"{shape!r} is a 2-D shape, in a 3-D scenario (use one of "
+                    f"{', '.join(SHAPES_3D)})")
+
+
 def _build_obstacle(k: int, o: Any, dims: int) -> Obstacle:
     where = f"obstacles[{k}]"
-    if o.shape in SHAPES_3D and dims == 2:
-        raise _fail(f"{where}.shape", f"{o.shape!r} is a 3-D shape, in a 2-D scenario (use one "
-                    f"of {', '.join(SHAPES_2D)})")
-    if o.shape in SHAPES_2D and dims == 3:
-        raise _fail(f"{where}.shape", f"{o.shape!r} is a 2-D shape, in a 3-D scenario (use one "
-                    f"of {', '.join(SHAPES_3D)})")
+    _check_family(k, o.shape, dims)
     traj = o.trajectory
     if traj is not None:
         for j in range(1, len(traj)):
@@ -399,6 +422,7 @@ def to_scenario(m: S.ScenarioModel) -> Scenario:
         depth_limits_m=depth_limits,
         sensor=K.section_from_model(SensorConfig, m.sensor, "sensor"),
         current_mps=tuple(m.current_mps) if m.current_mps is not None else None,
+        current=_current(m),
         planner=planner,
         tracker=K.section_from_model(TrackerConfig, m.tracker, "tracker"),
         obstacles=obstacles,
@@ -446,6 +470,12 @@ def scenario_from_data(data: Any, *, source: str = "<data>") -> LoadedScenario:
     try:
         model = S.ScenarioModel.model_validate(data)
     except ValidationError as exc:
+        obstacles = data.get("obstacles")
+        if isinstance(obstacles, list):  # a shape of the other family: its keys' lengths fail
+            for k, o in enumerate(obstacles):
+                if isinstance(o, dict):
+                    _check_family(k, o.get("shape"), data.get("dims", K.default_of(Scenario,
+                                                                                   "dims")))
         raise ScenarioError(format_validation_error(exc)) from None
     except RecursionError:
         raise ScenarioError("nested too deeply") from None
