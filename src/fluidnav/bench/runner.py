@@ -11,7 +11,8 @@ started again runs only what is missing.
 The configuration hash of a planner covers everything that can change its rows: the planner's
 whole section as resolved (its options with their defaults, the flow, rolling and cone
 settings), the tracker, the suite's vehicle, current and rates, and a digest of fluidnav's
-own source files (a code change is a new configuration; its rows do not mix with old ones).
+own source files below the command line, pictures and exports (a code change is a new
+configuration; its rows do not mix with old ones).
 """
 
 from __future__ import annotations
@@ -75,11 +76,17 @@ class Job:
     seed: int
 
 
+NOT_IN_DIGEST = ("cli", "viz", "export")
+"""The rooms above the runner: they draw, export and parse arguments, and cannot change a row."""
+
+
 @functools.lru_cache(maxsize=1)
 def _code_digest() -> str:
     root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
     for path in sorted(root.rglob("*.py")):
+        if path.relative_to(root).parts[0] in NOT_IN_DIGEST:
+            continue
         h.update(path.relative_to(root).as_posix().encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
