@@ -17,6 +17,7 @@ from typing import Annotated, Any
 import typer
 
 from ..errors import ScenarioError
+from .commands import JsonOption, _echo_json
 from .shell import _guard, app
 
 __all__ = ["bench_app", "counting_progress"]
@@ -165,10 +166,13 @@ def run(
                                             "of this many workers instead.", min=0)] = 0,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not draw the pictures.")] = (
         False),
+    as_json: JsonOption = False,
 ) -> None:
     """Run the suite with each planner, then write its summary table and pictures.
 
-    One row per episode goes to --db as it finishes; started again, the run resumes.
+    One row per episode goes to --db as it finishes; started again, the run resumes. With
+    --json, print the summary as a JSON array of one object per planner, category and
+    dimension (the lines of summary.csv; category "all" and dims 0 pool them).
     """
     from ..bench.runner import PlannerSpec, run_suite, selected
     from ..bench.store import Store
@@ -202,8 +206,24 @@ def run(
         pics = shell._picture("the pictures", lambda: shell._viz("bench").save_bench_plots(
             cells, rows, out))
         written += [p.name for p in pics]
+    if as_json:
+        _echo_json(cells_json(cells))
+        return
     typer.echo(f"{len(rows)} episodes ({len(ids)} x {len(names)} planners) in "
                f"{_fmt_time(time.perf_counter() - t0)} -> {out}/: {', '.join(written)}")
+
+
+def cells_json(cells: dict[Any, Any]) -> list[dict[str, Any]]:
+    """The summary's cells as plain dicts, in the order of summary.csv."""
+    import csv
+    import dataclasses
+    import io
+
+    from ..bench.summary import summary_csv
+
+    order = [(r["planner"], r["category"], int(r["dims"]))
+             for r in csv.DictReader(io.StringIO(summary_csv(cells)))]
+    return [dataclasses.asdict(cells[k]) for k in order]
 
 
 @bench_app.command("export")
@@ -218,16 +238,25 @@ def export(
     vehicle: Vehicle = "kinematic",
     current: Current = None,
     planner: Annotated[str, typer.Option(help="The planner the files name.")] = "hybrid",
+    as_json: JsonOption = False,
 ) -> None:
     """Write the suite's episodes as scenario files (<episode id>.yaml), runnable with
-    `fluidnav run`."""
+    `fluidnav run`. With --json, print a JSON array of {episode, category, dims, file,
+    witness} instead of the summary line."""
     from ..bench.standard import episodes as gen
 
     spec = _spec(suite, seed, vehicle, current)
     ids = _ids(episodes, categories, dims)
     out.mkdir(parents=True, exist_ok=True)
+    listed = []
     for ep in gen(spec, ids):
         _write(out / f"{ep.id}.yaml", ep.data, {"name": planner}, ep.data["seed"])
+        listed.append({"episode": ep.id, "category": ep.category, "dims": ep.dims,
+                       "file": str(out / f"{ep.id}.yaml"), "witness": ep.witness.label,
+                       "witness_clearance_m": ep.witness.clearance_m})
+    if as_json:
+        _echo_json(listed)
+        return
     typer.echo(f"wrote {len(ids)} scenario files of {spec.version} (seed family {spec.seed}) "
                f"to {out}/")
 
@@ -254,10 +283,12 @@ def failures(
     current: Current = None,
     planners: Annotated[str | None, typer.Option(help="Comma-separated planners [default: "
                                                  "all].", show_default=False)] = None,
+    as_json: JsonOption = False,
 ) -> None:
     """Write every episode that did not reach its goal as one scenario file
     (<planner>-<episode id>.yaml) that `fluidnav run` reproduces: the scene, the planner with
-    its options, the seed."""
+    its options, the seed. With --json, print a JSON array of {planner, episode, status,
+    file} instead of the summary line."""
     from ..bench.standard import episode, parse_id
     from ..bench.store import Store
 
@@ -266,7 +297,7 @@ def failures(
     spec = _spec(suite, seed, vehicle, current)
     want = set(_csv_list(planners, "planners")) if planners else None
     out.mkdir(parents=True, exist_ok=True)
-    n = 0
+    listed: list[dict[str, Any]] = []
     with Store(db) as store:
         for row in store.rows(spec.version, planners=want):
             if row.status == "reached":
@@ -280,9 +311,14 @@ def failures(
             section: dict[str, Any] = {"name": row.key.planner}
             if options:
                 section["options"] = options
-            _write(out / f"{row.key.planner}-{row.key.episode}.yaml", ep.data, section,
-                   row.key.seed)
-            n += 1
+            path = out / f"{row.key.planner}-{row.key.episode}.yaml"
+            _write(path, ep.data, section, row.key.seed)
+            listed.append({"planner": row.key.planner, "episode": row.key.episode,
+                           "status": row.status, "file": str(path)})
+    n = len(listed)
+    if as_json:
+        _echo_json(listed)
+        return
     typer.echo(f"wrote {n} failed episode{'' if n == 1 else 's'} to {out}/")
 
 
