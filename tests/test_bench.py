@@ -126,3 +126,26 @@ def test_the_summary_counts_and_ranks() -> None:
     lines = summary_csv(cells).splitlines()
     assert lines[0].startswith("planner,category,dims,episodes,success")
     assert "hybrid,crossing,3,20,1,0,0," in lines[1]
+
+
+def test_the_same_version_and_seed_draw_the_same_scenes_in_another_process() -> None:
+    """Nothing but (suite version, seed family, episode id) decides a scene: a fresh
+    interpreter that draws the episodes in another order gets the same files."""
+    import hashlib
+    import json
+    import subprocess
+    import sys
+
+    ids = ["traffic-3d-0001", "late-fast-2d-0000", "narrow-gap-3d-0002"]
+    code = ("import hashlib, json\nfrom fluidnav.bench.standard import SuiteSpec, episode, "
+            "parse_id\n"
+            f"for eid in {ids[::-1]!r}:\n"
+            "    ep = episode(SuiteSpec(), *parse_id(eid))\n"
+            "    print(eid, hashlib.sha256(json.dumps(ep.data, sort_keys=True).encode())"
+            ".hexdigest())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=300).stdout.split()
+    there = dict(zip(out[::2], out[1::2], strict=True))
+    for eid in ids:
+        data = episode(SuiteSpec(), *parse_id(eid)).data
+        assert there[eid] == hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
