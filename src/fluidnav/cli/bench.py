@@ -194,6 +194,7 @@ def run(
                                 dask_local=dask_local, progress=progress)
         rows = selected(store, spec, ids, configs)
     cells = summarize(rows)
+    cells = {k: cells[k] for k in sorted(cells, key=lambda k: names.index(k[0]))}  # as named
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.csv").write_text(summary_csv(cells))
     title = (f"{spec.version}, seed family {spec.seed}, {episodes} episodes per category and "
