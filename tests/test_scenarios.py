@@ -16,6 +16,7 @@ from fluidnav.errors import ScenarioError
 from fluidnav.flow import FlowParams
 from fluidnav.obstacles import SHAPES_2D, SHAPES_3D
 from fluidnav.planners.base import PLANNERS
+from fluidnav.planners.hybrid import HybridOptions
 from fluidnav.rolling import RollingConfig
 from fluidnav.scenarios import (
     DEFAULT_SCENARIO,
@@ -211,7 +212,7 @@ def test_defaults_come_from_the_dataclasses() -> None:
     sc = scenario_from_data(copy.deepcopy(MINIMAL)).scenario
     assert sc.vehicle == VehicleParams()
     assert sc.sensor == SensorConfig()
-    assert sc.planner == PlannerConfig()
+    assert sc.planner == PlannerConfig(options=HybridOptions())  # the default planner's own
     assert sc.planner.rolling == RollingConfig()
     assert sc.planner.cone == ConeConfig()
     assert sc.tracker == TrackerConfig()
@@ -261,6 +262,7 @@ def test_every_field_of_the_core_is_mapped() -> None:
     flow = {f.name for f in dataclasses.fields(FlowParams)} - {"_array", "speed"}
     assert len(dataclasses.fields(PlannerConfig)) - 1 + len(flow) == len(d["planner"])
     mapped = {"name", "description", "dims", "dt_s", "dt_plan_s", "dt_control_s", "t_max_s",
+              "stall_s",
               "seed", "vehicle",
               "start", "heading", "pitch", "goal", "goal_tolerance_m", "waypoints",
               "depth_limits_m", "sensor", "current_mps", "current", "planner", "tracker",
@@ -398,11 +400,21 @@ MESSAGES: list[tuple[str, Any, str]] = [
      "start.position_m: inside obstacle 'rock' (obstacles[0]) at t = 0 (grown by the vehicle "
      "radius 0.5 m)"),
     ("goal inside", _with(goal={"position_m": [55, 0, 20]}),
-     "goal.position_m: inside static obstacle 'rock' (obstacles[0]) (grown by the vehicle radius "
-     "0.5 m)"),
+     "goal.position_m: inside the planning envelope of static obstacle 'rock' (obstacles[0]) "
+     "(the obstacle grown by the vehicle radius 0.5 m and planner.safety_margin_m 1 m), 4.50 m "
+     "deep: the planner keeps out of it, so it cannot be reached; move it out or lower the "
+     "margin"),
+    # 1 m from the rock: clear of the rock and the vehicle, inside the 1.5 m planning envelope
+    ("goal in the planning envelope", _with(goal={"position_m": [59, 0, 20]}),
+     "goal.position_m: inside the planning envelope of static obstacle 'rock' (obstacles[0]) "
+     "(the obstacle grown by the vehicle radius 0.5 m and planner.safety_margin_m 1 m), 0.50 m "
+     "deep: the planner keeps out of it, so it cannot be reached; move it out or lower the "
+     "margin"),
     ("waypoint inside", _with(waypoints_m=[[50, 1, 20]]),
-     "waypoints_m[0]: inside static obstacle 'rock' (obstacles[0]) (grown by the vehicle radius "
-     "0.5 m)"),
+     "waypoints_m[0]: inside the planning envelope of static obstacle 'rock' (obstacles[0]) "
+     "(the obstacle grown by the vehicle radius 0.5 m and planner.safety_margin_m 1 m), 8.50 m "
+     "deep: the planner keeps out of it, so it cannot be reached; move it out or lower the "
+     "margin"),
     ("dims positions", _with(dims=2),
      "start.position_m: must have 2 items in a 2-D scenario, got 3"),
     ("waypoint length", _with(waypoints_m=[[10, 10]]),

@@ -222,7 +222,7 @@ class FluidnavEnv(gymnasium.Env):
         elif status == "collided":
             reward -= self.collision_penalty
         terminated = status in ("reached", "collided")
-        truncated = status == "timeout"
+        truncated = status in ("timeout", "stalled")  # ended by a time rule, not by the state
         return self._vector(), float(reward), terminated, truncated, self._info(cmd.mode)
 
     # -- actions --------------------------------------------------------------------------------

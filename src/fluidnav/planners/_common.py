@@ -31,15 +31,19 @@ __all__ = ["goal_in_turn_circle", "path_angles", "steer", "row_distance", "row_g
            "row_bound"]
 
 
+TURN_SLACK = 1.25
+"""The circle the vehicle turns on is wider than U / r_max: its rate lags."""
+
+
 def goal_in_turn_circle(position: FloatArray, heading: float, goal: FloatArray, speed: float,
                         max_yaw_rate: float) -> bool:
     """Is the goal, seen from above, inside one of the vehicle's two turning circles?
 
-    The circles have the radius ``speed / max_yaw_rate`` and touch the vehicle's track on
-    either side; a goal inside one cannot be reached by turning towards it.
+    The circles have the radius ``TURN_SLACK * speed / max_yaw_rate`` and touch the vehicle's
+    track on either side; a goal inside one cannot be reached by turning towards it.
     """
     rel = np.asarray(goal, dtype=np.float64)[:2] - np.asarray(position, dtype=np.float64)[:2]
-    radius = speed / max_yaw_rate
+    radius = TURN_SLACK * speed / max_yaw_rate
     if float(rel @ rel) > 4.0 * radius * radius:
         return False
     c, s = math.cos(heading), math.sin(heading)

@@ -21,7 +21,7 @@ from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..planners.base import Command, Observation, Planner, make_planner
 from ..tracking import MPCTracker, RateTracker
 from ..vehicles import Navigation, make_vehicle
-from .config import Scenario
+from .config import STALL_PROGRESS_M, Scenario
 from .currents import make_current
 from .result import EpisodeResult
 from .world import World
@@ -78,6 +78,7 @@ class _Record:
         self.states = np.empty((n, state_size))
         self.mode = np.empty(n, dtype=object)
         self.clearance = np.empty(n)
+        self.envelope = np.empty(n)
         self.nearest = np.empty(n, dtype=np.int64)
         self.target = np.full((n, dims), np.nan)
         self.threat = np.full(n, -1, dtype=np.int64)
@@ -122,6 +123,66 @@ class _Episode:
         self.known_idx = np.zeros(0, dtype=np.int64)
         self.u: typing.Any = None
         self.infeasible = 0
+        self.reason = ""
+        self._last: tuple[FloatArray, float, float, int] | None = None  # position, t, clearance
+        self._progress = (math.inf, 0.0, -1)  # distance to the current goal, since when, which
+        self._least = math.inf  # the least distance to the current goal
+
+    def stalled(self, pos: FloatArray, t: float) -> bool:
+        """No progress (:data:`STALL_PROGRESS_M` nearer to the current goal than ever) for
+        ``stall_s``?"""
+        d = float(np.linalg.norm(pos - self.route[self.wp]))
+        best, since, wp = self._progress
+        if wp != self.wp or d < best - STALL_PROGRESS_M:
+            self._progress = (d, t, self.wp)
+            self._least = d if wp != self.wp else min(self._least, d)
+            return False
+        self._least = min(self._least, d)
+        return t - since >= self.scenario.stall_s
+
+    def stall_reason(self, rec: _Record, j: int, pos: FloatArray, t: float) -> str:
+        """What blocks a stalled run: the solids it was pressed against while it made no
+        progress (or the planning envelope its goal lies in)."""
+        sc = self.scenario
+        since = self._progress[1]
+        goal = self.route[self.wp]
+        what = "the goal" if self.wp == len(self.route) - 1 else f"waypoint {self.wp}"
+        text = (f"no progress towards {what} for {t - since:.0f} s "
+                f"({float(np.linalg.norm(pos - goal)):.1f} m from it, at best {self._least:.1f} "
+                "m)")
+        ids = self.world.ids
+        inside = [ids[k] for k in self.world.existing(t)
+                  if float(self.world.planning[k].gamma(goal, t)) < 1.0]
+        if inside:
+            return text + f"; {what} is inside the planning envelope of {_names(inside)}"
+        j0 = max(0, int(round(since / sc.dt_s)))
+        near = sc.vehicle.radius_m + sc.planner.safety_margin_m + 3.0
+        least: dict[int, float] = {}
+        for k, c in zip(rec.nearest[j0 : j + 1], rec.clearance[j0 : j + 1], strict=True):
+            if k >= 0 and c < near:
+                least[int(k)] = min(least.get(int(k), math.inf), float(c))
+        if not least:
+            return text + f"; no obstacle within {near:g} m of it: the flow stalls in open water"
+        return text + "; blocked by " + _names([ids[k] for k in sorted(least,
+                                                                        key=lambda k: least[k])])
+
+    def measure(self, rec: _Record, j: int, t: float, pos: FloatArray) -> float:
+        """Clearance of sample ``j`` (to the solids, the least along the step that ends there)
+        and to the envelopes (at the sample); returns when the step first touched a solid
+        (NaN: it did not)."""
+        world, radius = self.world, self.scenario.vehicle.radius_m
+        clear, k = world.clearance(pos, t, radius)
+        rec.envelope[j] = world.envelope_clearance(pos, t, radius)[0]
+        contact = math.nan
+        rec.clearance[j], rec.nearest[j] = clear, k
+        if self._last is not None:
+            a, t0, ca, ka = self._last
+            sw = world.sweep(a, pos, t0, t, radius, (ca, clear, ka, k))
+            if sw.clearance < clear:
+                rec.clearance[j], rec.nearest[j] = sw.clearance, sw.obstacle
+            contact = sw.contact_t
+        self._last = (pos.copy(), t, clear, k)
+        return contact
 
     def current_at(self, position: FloatArray, t: float) -> FloatArray | None:
         """The water's velocity at ``position`` and ``t`` (None: still water)."""
@@ -189,8 +250,11 @@ def run_episode(
     Returns
     -------
     EpisodeResult
-        Ends ``reached`` within ``goal_tolerance_m`` of the goal, ``collided`` when the true
-        clearance drops below zero, or ``timeout`` at ``t_max_s``.
+        Ends ``collided`` when the vehicle touches a solid (at a sample or between two: the
+        motion between samples is checked, :meth:`World.sweep`), ``reached`` within
+        ``goal_tolerance_m`` of the goal, ``stalled`` when it has come no nearer to its current
+        goal (by :data:`~fluidnav.sim.config.STALL_PROGRESS_M`) for ``stall_s``, or ``timeout``
+        at ``t_max_s``; ``reason`` says why, for all but ``reached``.
 
     Examples
     --------
@@ -286,7 +350,7 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
     """The loop of one episode: yields each planning cycle's observation, is sent the command
     that answers it, and returns the result."""
     sc = ep.scenario
-    dt, radius = sc.dt_s, sc.vehicle.radius_m
+    dt = sc.dt_s
     n_steps = int(math.floor(sc.t_max_s / dt + 1e-9))
     t_arr = dt * np.arange(n_steps + 1, dtype=np.float64)
     rec = _Record(n_steps + 1, ep.state.shape[0], sc.dims)
@@ -301,13 +365,18 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
         rec.states[j] = ep.state
         nav = ep.vehicle.navigation(ep.state)
         pos = nav.position
-        rec.clearance[j], rec.nearest[j] = ep.world.clearance(pos, t, radius)
+        contact = ep.measure(rec, j, t, pos)
         rec.command(j, ep.cmd, ep.known_idx)
+        if rec.clearance[j] < 0.0:
+            status = "collided"
+            ep.reason = _contact_reason(sc, rec, j, contact)
+            break
         if float(np.linalg.norm(pos - final_goal)) < sc.goal_tolerance_m:
             status = "reached"
             break
-        if rec.clearance[j] < 0.0:
-            status = "collided"
+        if ep.stalled(pos, t):
+            status = "stalled"
+            ep.reason = ep.stall_reason(rec, j, pos, t)
             break
         if j == n_steps:
             break
@@ -330,7 +399,25 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
             progress(min(1.0, j / n_steps))
     if progress is not None:
         progress(1.0)
+    if status == "timeout":
+        gap = float(np.linalg.norm(ep.vehicle.navigation(ep.state).position - final_goal))
+        ep.reason = f"t_max_s ({sc.t_max_s:g} s) passed {gap:.1f} m from the goal"
     return _result(sc, status, ep, rec, t_arr, j + 1)
+
+
+def _names(ids: list[str], most: int = 4) -> str:
+    """``'a', 'b' and 3 more``."""
+    shown = ", ".join(repr(i) for i in ids[:most])
+    return shown + (f" and {len(ids) - most} more" if len(ids) > most else "")
+
+
+def _contact_reason(sc: Scenario, rec: _Record, j: int, contact_t: float) -> str:
+    """Which solid the vehicle touched, and when."""
+    k = int(rec.nearest[j])
+    name = (sc.obstacles[k].id or f"obstacle{k}") if k >= 0 else "an obstacle"
+    when = contact_t if math.isfinite(contact_t) else float(j * sc.dt_s)
+    between = " (between samples)" if math.isfinite(contact_t) and contact_t < j * sc.dt_s else ""
+    return f"touched {name!r} at t = {when:.2f} s{between}"
 
 
 def _result(sc: Scenario, status: str, ep: _Episode, rec: _Record, t_arr: FloatArray,
@@ -345,7 +432,8 @@ def _result(sc: Scenario, status: str, ep: _Episode, rec: _Record, t_arr: FloatA
         scenario=sc, status=status,  # type: ignore[arg-type]
         t=t_arr[:m].copy(), position=poses.position, psi=poses.psi, theta=poses.theta,
         r=poses.r, q=poses.q, speed=speed, mode=rec.mode[:m].astype(str),
-        clearance=rec.clearance[:m].copy(), nearest=rec.nearest[:m].copy(),
+        clearance=rec.clearance[:m].copy(), envelope_clearance=rec.envelope[:m].copy(),
+        nearest=rec.nearest[:m].copy(), reason=ep.reason,
         target=rec.target[:m].copy(), threat=rec.threat[:m].copy(),
         planning_s=rec.planning[:m].copy(), infeasible_cycles=ep.infeasible,
         extra=ep.vehicle.columns(rec.states[:m]),
