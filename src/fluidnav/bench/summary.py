@@ -1,7 +1,8 @@
 """The summary of a suite's rows: planner by category, as CSV and Markdown.
 
 For each planner and category (and dimension): the episodes, the success (``reached``),
-collision and timeout rates, the median path-length ratio of the episodes reached, the 5th
+collision and timeout rates (an episode ended ``stalled``, no progress for ``stall_s``, counts
+as a timeout: it did not reach its goal in time and touched nothing), the median path-length ratio of the episodes reached, the 5th
 percentile of the episodes' least clearance, the median smoothness (deg of turn per m) and
 the median and 95th percentile of the planning time over every planning cycle (from the
 histogram each row keeps).
@@ -83,7 +84,8 @@ def _cell(planner: str, category: str, dims: int, rows: list[Row]) -> Cell:
     smooth = [x["smoothness_deg_per_m"] for x in m if x.get("smoothness_deg_per_m") is not None]
     p50, p95 = _hist_quantiles((x.get("plan_hist", []) for x in m), (0.5, 0.95))
     return Cell(planner, category, dims, n, status.count("reached") / n,
-                status.count("collided") / n, status.count("timeout") / n, _median(ratios),
+                status.count("collided") / n,
+                (status.count("timeout") + status.count("stalled")) / n, _median(ratios),
                 float(np.percentile(clear, 5)) if clear else float("nan"), _median(smooth),
                 p50, p95)
 
