@@ -1,10 +1,10 @@
 """The summary of a suite's rows: planner by category, as CSV and Markdown.
 
 For each planner and category (and dimension): the episodes, the success (``reached``),
-collision and timeout rates (an episode ended ``stalled``, no progress for ``stall_s``, counts
-as a timeout: it did not reach its goal in time and touched nothing), the median path-length ratio of the episodes reached, the 5th
-percentile of the episodes' least clearance, the median smoothness (deg of turn per m) and
-the median and 95th percentile of the planning time over every planning cycle (from the
+collision and timeout rates (an episode ended ``stalled``, no progress for ``stall_s``,
+counts as a timeout: it did not reach its goal in time and touched nothing), the median
+path-length ratio of the episodes reached, the 5th percentile of the episodes' least
+clearance, the median smoothness (deg of turn per m) and the median and 95th percentile of the planning time over every planning cycle (from the
 histogram each row keeps).
 
 Examples
