@@ -4,8 +4,8 @@ For each planner and category (and dimension): the episodes, the success (``reac
 collision and timeout rates (an episode ended ``stalled``, no progress for ``stall_s``,
 counts as a timeout: it did not reach its goal in time and touched nothing), the median
 path-length ratio of the episodes reached, the 5th percentile of the episodes' least
-clearance, the median smoothness (deg of turn per m) and the median and 95th percentile of the planning time over every planning cycle (from the
-histogram each row keeps).
+clearance, the median smoothness (deg of turn per m) and the median and 95th percentile of
+the planning time over every planning cycle (from the histogram each row keeps).
 
 Examples
 --------
