@@ -8,7 +8,12 @@ pieces does), starts a tentative track for every other cluster of at least ``min
 returns, and updates each track's two filters (:mod:`~fluidnav.sensing.kalman`: constant
 velocity, and at rest) with the assumed centre of its returns. The log-likelihood ratio of
 the two models, accumulated and bounded, says whether the object moves; it must also be
-faster than ``moving_speed_mps``.
+faster than ``moving_speed_mps``. A track whose free-space test
+(:meth:`ObstacleTracker._free_space`) has ever had enough of its returns in view to decide,
+or a wide one, must also have left free space behind it: a large object at rest seen from a
+moving vehicle has a centroid that wanders as more of it comes into view (or as neighbouring
+objects join and leave its cluster), and that wander alone made the filters call pillars, a
+shoal and a caisson moving at up to 1 m/s, which set the cone layer off in front of them.
 
 A track is confirmed after ``confirm_hits`` pings with returns (within ``confirm_hits + 1``
 pings of its first), and deleted after ``delete_misses`` pings (``static_delete_misses`` for
@@ -229,6 +234,8 @@ class ObstacleTracker:
     logodds : (capacity,) log-likelihood ratio of the two models, bounded
     yaw, lo, hi : the box of each track (frame turned by ``yaw``; corners ``lo``, ``hi``)
     rho : the radius about ``X[:, :D]`` of every return of a moving track
+    vacated : (capacity,) bool, the last free-space test found the track's space free
+    testable : (capacity,) bool, a free-space test has had enough returns in view to decide
     """
 
     def __init__(self, config: PerceptionConfig, dims: int, *, capacity: int = 32) -> None:
@@ -256,6 +263,7 @@ class ObstacleTracker:
         self.nis = np.ones(cap)
         self.wide = np.zeros(cap, dtype=bool)
         self.vacated = np.zeros(cap, dtype=bool)
+        self.testable = np.zeros(cap, dtype=bool)
         self.yaw = np.zeros(cap)
         self.lo = np.zeros((cap, d))
         self.hi = np.zeros((cap, d))
@@ -268,7 +276,8 @@ class ObstacleTracker:
     def _grow_capacity(self) -> None:
         old = {name: getattr(self, name) for name in (
             "alive", "confirmed", "moving", "tid", "hits", "age", "misses", "last_hit", "X", "P",
-            "XS", "PS", "logodds", "nis", "wide", "vacated", "yaw", "lo", "hi", "rho", "depth",
+            "XS", "PS", "logodds", "nis", "wide", "vacated",
+            "testable", "yaw", "lo", "hi", "rho", "depth",
             "model", "model_n", "model_t")}
         n = len(self.alive)
         self._alloc(2 * n)
@@ -310,6 +319,7 @@ class ObstacleTracker:
         self.nis[k] = 1.0
         self.wide[k] = False
         self.vacated[k] = False
+        self.testable[k] = False
         self.model_n[k] = 0
         return k
 
@@ -478,6 +488,7 @@ class ObstacleTracker:
                 view.half_v, view.r_max, view.az_step, view.el_step, view.n_az, view.n_el,
                 beam_min)
             self.vacated[k] = checked >= 8 and vac >= max(3, 0.15 * checked)
+            self.testable[k] |= checked >= 8
             if checked >= 8:
                 if self.vacated[k]:
                     self.logodds[k] = min(LOGODDS_MAX, self.logodds[k] + FREE_SPACE_MOVING)
@@ -496,7 +507,7 @@ class ObstacleTracker:
         sig = np.sqrt(self.P[:, d, d] + self.P[:, d + 1, d + 1])  # horizontal velocity
         start = self.alive & ~self.moving & (self.logodds > 1.0) & (
             speed >= np.maximum(cfg.moving_speed_mps, MOVING_SIGMAS * sig)) & (
-            ~self.wide | self.vacated)
+            ~(self.wide | self.testable) | self.vacated)
         stop = self.alive & self.moving & ((self.logodds < -1.0) | (
             speed < 0.5 * cfg.moving_speed_mps))
         self.moving[start] = True
