@@ -21,10 +21,10 @@ from typing import Annotated, Any, TypeVar
 
 import typer
 
-try:  # typer vendors click since 0.20
-    from typer._click.exceptions import BadParameter, UsageError
-except ImportError:  # pragma: no cover - older typer on real click
-    from click.exceptions import BadParameter, UsageError  # type: ignore[no-redef]
+# typer vendors click since 0.20 (pyproject asks for it): its exceptions, not click's (a
+# separately installed click, which dask brings, has classes of the same names that typer does
+# not raise)
+from typer._click.exceptions import BadParameter, UsageError
 
 from ..errors import FluidnavError
 
