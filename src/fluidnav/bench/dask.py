@@ -22,7 +22,7 @@ EXTRA = "dist"
 
 def _distributed() -> Any:
     try:
-        import distributed
+        import dask.distributed as distributed  # the [dist] extra: dask[distributed]
     except ImportError:
         raise FluidnavError(f"running on Dask needs dask.distributed: pip install "
                             f"'fluidnav[{EXTRA}]'") from None
