@@ -100,10 +100,6 @@ class HybridPlanner:
         An evasion lasts while the flow's proposal, closing on the obstacle, points within
         this angle (rad) of its cone (hysteresis: the proposal grazing the cone's edge would
         otherwise switch the mode every cycle).
-    release_s : float
-        Once the turn-aware check has replaced a command with a new way, it keeps that way
-        (while it stays clear) for at least this long (s), even if the command it replaced
-        clears meanwhile: the same hysteresis for the check.
     dims : int, optional
         2 or 3 when ``base`` is None.
     options : HybridOptions, optional
@@ -123,7 +119,6 @@ class HybridPlanner:
         vehicle: VehicleParams | None = None,
         recover_angle: float = math.radians(10.0),
         hold_angle: float = math.radians(10.0),
-        release_s: float = 3.0,
         dims: int | None = None,
         options: HybridOptions | None = None,
         depth_limits: tuple[float, float] | None = None,
@@ -137,8 +132,6 @@ class HybridPlanner:
         self.vehicle = v
         self.recover_angle = recover_angle
         self.hold_angle = hold_angle
-        self.release_s = release_s
-        self._aim_since = -math.inf
         self.lookahead_m = getattr(base, "lookahead_m", 5.0)
         self._aim: np.ndarray | None = None  # the last direction the turn check chose
         self._radii: dict[bytes, float] = {}  # bounding radius by shape
@@ -289,23 +282,10 @@ class HybridPlanner:
         psi_w, theta_w = self._angles(want)
         need = self.cone.gap_m
         gap_w, rows_w = self._gaps(ob, near, np.array([psi_w]), np.array([theta_w]))
-        last = self._aim
-        held = last is not None and ob.t - self._aim_since < self.release_s
-        if gap_w[0] >= need and not held:
+        if gap_w[0] >= need:
             self._aim = None
             return None
-        if last is not None and held:
-            # keep the way chosen for ``release_s`` while it stays clear: letting go at the
-            # first cycle ``want`` cleared by a hair turned the vehicle back towards the
-            # obstacle and the next cycle away again (it dithered in front of a crossing
-            # vessel near its own speed instead of passing behind it, and was hit)
-            psi_a, theta_a = self._angles(last)
-            gap_a, _ = self._gaps(ob, near, np.array([psi_a]), np.array([theta_a]))
-            if gap_a[0] >= need:
-                return last, int(rows_w[0])
-        # every heading but dead astern, whose turn (port or starboard) the prediction and the
-        # vehicle's own turn commitment might take differently
-        yaw = ob.heading + np.radians(np.arange(-170.0, 180.0, 10.0))
+        yaw = ob.heading + np.radians(np.arange(-180.0, 180.0, 10.0))
         if self.dims == 3:
             lim = math.degrees(self.vehicle.max_pitch) - 5.0
             pitch = np.radians(np.clip([-20.0, -10.0, 0.0, 10.0, 20.0], -lim, lim))
@@ -331,8 +311,6 @@ class HybridPlanner:
             if gap[best] <= gap_w[0]:
                 best = -1  # nothing does better than what was wanted
         aim = units[best] if best >= 0 else w
-        if self._aim is None or float(aim @ self._aim) < math.cos(math.radians(30.0)):
-            self._aim_since = ob.t  # a new way, not the last one followed round
         self._aim = aim
         return aim, int(rows_w[0])
 
