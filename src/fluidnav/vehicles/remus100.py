@@ -44,11 +44,11 @@ Examples
 --------
 >>> veh = Remus100Vehicle(Remus100Params(), dims=3)
 >>> s = veh.initial_state((0.0, 0.0, 10.0), 0.0, 0.0)
->>> for _ in range(50):
+>>> for _ in range(50):  # 5 s at 1525 rpm
 ...     s = veh.step(s, (0.0, 0.0, 1525.0), 0.1, None)
 >>> nav = veh.navigation(s)
 >>> round(float(nav.position[0]), 1), round(nav.speed, 1)
-(125.5, 2.5)
+(12.7, 2.5)
 """
 
 from __future__ import annotations
