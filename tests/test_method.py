@@ -43,7 +43,7 @@ def test_standing_point_stalls_with_fixed_coefficients_and_passes_with_rolling()
     for method in ("ifds", "ifds-fixed"):
         stalled = run_episode(with_method(point, method))
         assert stalled.status == "stalled", method
-        assert stalled.reason.startswith("no progress towards the goal for 90 s")
+        assert stalled.reason.startswith("no progress towards the goal for 180 s")
         assert stalled.reason.endswith("blocked by 'rock'")
         assert np.linalg.norm(stalled.position[-1] - stalled.position[-100]) < 0.05
         assert stalled.position[-1][0] < 50.0 - 8.0  # in front of the rock

@@ -31,7 +31,7 @@ def _escape_after(sc: Scenario, seconds: float) -> Scenario:
 def test_the_default_planner_escapes_the_cup_it_would_stall_in() -> None:
     stuck = run_episode(_escape_after(_cup(), 0.0))
     assert stuck.status == "stalled"
-    assert stuck.reason.startswith("no progress towards the goal for 120 s")
+    assert stuck.reason.startswith("no progress towards the goal for 180 s")
     assert "blocked by" in stuck.reason and "'north'" in stuck.reason
     out = run_episode(with_method(_cup(), "hybrid"))  # the default: escape after 20 s
     assert out.status == "reached"

@@ -74,7 +74,7 @@ def _ground(ob: Observation) -> np.ndarray:
 class HybridOptions:
     """The hybrid planner's own keys under ``planner.options``."""
 
-    escape_after_s: float = field(default=20.0, metadata={
+    escape_after_s: float = field(default=90.0, metadata={
         "doc": "Time without progress towards the goal (1 m nearer than ever) after which the "
         "planner seeks a way out of the pocket the flow is caught in, s (0: never).",
         "ge": 0, "le": 1e4})

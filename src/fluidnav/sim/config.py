@@ -68,7 +68,7 @@ class Scenario:
     dt_plan_s: float | None = None
     dt_control_s: float | None = None
     t_max_s: float = 300.0
-    stall_s: float = 120.0  # random encounters 7/28 and 7/238 circle their goal ~110 s first
+    stall_s: float = 180.0  # twice the escape time: a pocket is escaped first, then declared
     seed: int = 0
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     start: tuple[float, ...] = (0.0, 0.0, 10.0)
