@@ -118,8 +118,10 @@ def test_hybrid_never_collides_in_random_encounters_among_rocks(dims: int, count
 
 
 def test_the_static_part_of_the_turn_check_is_what_keeps_this_clear() -> None:
-    """Scene 85 among rocks: without it (static_horizon_s = 0) the vehicle hits a rock."""
-    sc = with_method(moving_encounters(7, 86, rocks=4)[85], "hybrid")
+    """Scene 148 among rocks: without it (static_horizon_s = 0) the vehicle hits a rock (the only
+    one of scenes 0 to 149 since clearance is measured to the solids; scene 85 was the one
+    before)."""
+    sc = with_method(moving_encounters(7, 149, rocks=4)[148], "hybrid")
     cone = sc.planner.cone
     off = replace(sc, planner=replace(sc.planner, cone=replace(cone, static_horizon_s=0.0)))
     r_off = run_episode(off)
