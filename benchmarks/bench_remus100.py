@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import statistics
+import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -21,9 +22,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from bench_episode import EXE, wall
+from bench_episode import EXE
 
 HERE = Path(__file__).resolve().parent
+
+
+def wall(cmd: list[str], repeats: int = 3) -> float:
+    """Least wall time of ``repeats`` runs of ``cmd``, s (the first one warms the caches)."""
+    subprocess.run(cmd, check=True, capture_output=True)
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        runs.append(time.perf_counter() - t0)
+    return min(runs)
 
 
 def rk4_step_us() -> float:
