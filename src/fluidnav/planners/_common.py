@@ -63,6 +63,18 @@ def path_angles(direction: FloatArray, dims: int, max_pitch: float) -> tuple[flo
     return psi, max(-max_pitch, min(max_pitch, theta))
 
 
+def unit_or_last(vector: FloatArray, floor: float, last: FloatArray | None,
+                 ob: Observation) -> FloatArray:
+    """``vector`` made unit; where it vanishes (norm <= ``floor``: a local minimum of a field,
+    the saddle point of a flow), the ``last`` direction, or at first the vehicle's own."""
+    n = float(np.linalg.norm(vector))
+    if n > floor:
+        return vector / n
+    if last is not None:
+        return last
+    return np.asarray(ob.velocity, dtype=np.float64) / max(ob.speed, 1e-12)
+
+
 def steer(ob: Observation, direction: FloatArray, vehicle: VehicleParams, lookahead_m: float,
           *, mode: str = "track", threat: int = -1) -> Command:
     """The command that heads along ``direction`` (unit), with the shared turning-circle rule.

@@ -25,7 +25,7 @@ from numba import njit
 from ..geometry import FloatArray
 from ..obstacles import C_CENTER, C_VEL
 from ..vehicles.params import VehicleParams
-from ._common import row_bound, row_distance, row_gamma_normal, steer
+from ._common import row_bound, row_distance, row_gamma_normal, steer, unit_or_last
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -137,12 +137,5 @@ class APFPlanner:
         force = np.empty(self.dims)
         _force(p, np.asarray(ob.goal, dtype=np.float64), np.ascontiguousarray(ob.obstacles.data),
                o.k_att, o.k_rep, o.influence_m, o.min_distance_m, o.predict_s, force)
-        n = float(np.linalg.norm(force))
-        if n > 1e-9:
-            direction = force / n
-        elif self._last is not None:
-            direction = self._last  # a local minimum: the force vanishes
-        else:
-            direction = np.asarray(ob.velocity, dtype=np.float64) / max(ob.speed, 1e-12)
-        self._last = direction
+        direction = self._last = unit_or_last(force, 1e-9, self._last, ob)
         return steer(ob, direction, self.vehicle, self.lookahead_m)

@@ -31,7 +31,7 @@ from numba import njit
 from ..geometry import FloatArray
 from ..obstacles import C_CENTER, C_VEL
 from ..vehicles.params import VehicleParams
-from ._common import row_gamma_normal, steer
+from ._common import row_gamma_normal, steer, unit_or_last
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -193,12 +193,5 @@ class ModulationPlanner:
         _modulate(p, np.asarray(ob.goal, dtype=np.float64),
                   np.ascontiguousarray(ob.obstacles.data), ob.speed, self.options.rho,
                   self.options.tail_effect, flow)
-        n = float(np.linalg.norm(flow))
-        if n > 1e-9 * ob.speed:
-            direction = flow / n
-        elif self._last is not None:
-            direction = self._last  # the saddle point: the flow stalls
-        else:
-            direction = np.asarray(ob.velocity, dtype=np.float64) / max(ob.speed, 1e-12)
-        self._last = direction
+        direction = self._last = unit_or_last(flow, 1e-9 * ob.speed, self._last, ob)
         return steer(ob, direction, self.vehicle, self.lookahead_m)
