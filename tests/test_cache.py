@@ -94,3 +94,21 @@ def test_a_kernel_compiled_against_an_old_callee_is_dropped(tmp_path: Path) -> N
     assert run(guard=False) == 1  # numba alone: the stale f
     assert run(guard=True) == 2  # the guard drops it: f compiles again against the new g
     assert run(guard=True) == 2 and drop_stale_kernels(str(pkg)) == 0  # and then keeps it
+
+
+def test_loading_a_kernel_does_not_import_scipy_linalg() -> None:
+    # numba's target set-up asks whether np.dot has a BLAS by importing scipy.linalg (0.2-0.5 s);
+    # fluidnav._blas answers it from scipy's presence: the same answer, and np.dot still works
+    code = (
+        "import sys, numpy as np, fluidnav as fn\n"
+        "from numba import njit\n"
+        "obs = fn.ObstacleSet.from_obstacles([fn.sphere((20.0, 1.0, 5.0), 3.0)])\n"
+        "u = fn.ubar([0.0, 0.0, 5.0], [50.0, 0.0, 5.0], obs, fn.FlowParams())\n"
+        "import numba.np.arraymath as am\n"
+        "print(am._HAVE_BLAS, 'scipy.linalg' in sys.modules)\n"
+        "f = njit(lambda a: np.dot(a, a))\n"
+        "print(f(np.arange(3.0)), 'scipy.linalg' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["True", "False", "5.0", "True"]

@@ -24,6 +24,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from ._blas import install as _install_blas_check
 from ._cache import drop_stale_kernels as _drop_stale_kernels
 from ._cache import ensure_cache_dir as _ensure_cache_dir
 from ._version import __version__
@@ -38,6 +39,7 @@ from .errors import (
 
 _ensure_cache_dir()  # before any kernel is defined (numba reads NUMBA_CACHE_DIR then)
 _drop_stale_kernels()  # a kernel compiled against another module's old kernel goes
+_install_blas_check()  # numba's target set-up then does not import scipy.linalg
 
 _LAZY: dict[str, str] = {
     # the flow (SPEC 2-4)
