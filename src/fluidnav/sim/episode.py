@@ -54,6 +54,13 @@ def observe(
     return _observe(world, position, t, params, scenario.dims, rng)
 
 
+def _dist(a: FloatArray, b: FloatArray) -> float:
+    """``float(np.linalg.norm(a - b))``, bit for bit (it is ``sqrt(x . x)`` for a vector),
+    without its checks: the loop asks it three times a step."""
+    x = a - b
+    return math.sqrt(x.dot(x))
+
+
 def _depth_guard(theta_d: float, z: float, limits: tuple[float, float] | None) -> float:
     """Keep the commanded pitch from leaving the depth band (NED: nose-up raises the vehicle)."""
     if limits is None:
@@ -128,7 +135,7 @@ class _Episode:
     def stalled(self, pos: FloatArray, t: float) -> bool:
         """No progress (:data:`STALL_PROGRESS_M` nearer to the current goal than ever) for
         ``stall_s``?"""
-        d = float(np.linalg.norm(pos - self.route[self.wp]))
+        d = _dist(pos, self.route[self.wp])
         best, since, wp = self._progress
         if wp != self.wp or d < best - STALL_PROGRESS_M:
             self._progress = (d, t, self.wp)
@@ -167,14 +174,11 @@ class _Episode:
         """Clearance of sample ``j`` (to the solids, the least along the step that ends there)
         and to the envelopes (at the sample); returns when the step first touched a solid
         (NaN: it did not)."""
-        world, radius = self.world, self.scenario.vehicle.radius_m
-        clear, k = world.clearance(pos, t, radius)
-        rec.envelope[j] = world.envelope_clearance(pos, t, radius)[0]
+        clear, k, rec.envelope[j], sw = self.world.sample(pos, t, self.scenario.vehicle.radius_m,
+                                                          self._last)
         contact = math.nan
         rec.clearance[j], rec.nearest[j] = clear, k
-        if self._last is not None:
-            a, t0, ca, ka = self._last
-            sw = world.sweep(a, pos, t0, t, radius, (ca, clear, ka, k))
+        if sw is not None:
             if sw.clearance < clear:
                 rec.clearance[j], rec.nearest[j] = sw.clearance, sw.obstacle
             contact = sw.contact_t
@@ -224,8 +228,7 @@ class _Episode:
     def advance_route(self, pos: FloatArray) -> None:
         """Move to the next waypoint once within acceptance of the current one."""
         route = self.route
-        while self.wp < len(route) - 1 and float(np.linalg.norm(pos - route[self.wp])) < (
-                self.accept):
+        while self.wp < len(route) - 1 and _dist(pos, route[self.wp]) < self.accept:
             self.wp += 1
 
 
@@ -369,7 +372,7 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
             status = "collided"
             ep.reason = _contact_reason(sc, rec, j, contact)
             break
-        if float(np.linalg.norm(pos - final_goal)) < sc.goal_tolerance_m:
+        if _dist(pos, final_goal) < sc.goal_tolerance_m:
             status = "reached"
             break
         if ep.stalled(pos, t):

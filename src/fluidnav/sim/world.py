@@ -371,6 +371,38 @@ class World:
         return Sweep(best - radius, int(k), t0 + s * (t1 - t0),
                      t0 + contact * (t1 - t0) if contact >= 0.0 else math.nan)
 
+    def sample(self, position: FloatArray, t: float, radius: float,
+               last: tuple[FloatArray, float, float, int] | None
+               ) -> tuple[float, int, float, Sweep | None]:
+        """:meth:`clearance`, :meth:`envelope_clearance` and, from ``last = (position, t,
+        clearance, obstacle)`` of the sample before, :meth:`sweep` to this one, at one go:
+        the episode loop's every step (the same numbers, with the obstacles moved and the
+        existing ones found once). Returns ``(clearance, obstacle, envelope clearance, sweep or
+        None)``.
+        """
+        self._update(t)
+        rows = self.existing(t)
+        if rows.size == 0:
+            sw = None if last is None else Sweep(math.inf, -1, t, math.nan)
+            return math.inf, -1, math.inf, sw
+        p = np.asarray(position, dtype=np.float64)
+        dist, k = _nearest_surface(p, 0.0, self._true, self.bound_true, rows, self._solid)
+        env, _ = _nearest_surface(p, 0.0, self._true, self.bound_true, rows, self._envelope)
+        clear, k = dist - radius, int(k)
+        if last is None:
+            return clear, k, env - radius, None
+        a, t0, ca, ka = last
+        if not (math.isfinite(ca) and math.isfinite(clear)):
+            return clear, k, env - radius, Sweep(clear, k, t, t if clear < 0.0 else math.nan)
+        best, s, ks, contact = _sweep(np.asarray(a, dtype=np.float64), p, t - t0, ca + radius,
+                                      clear + radius, radius, self._true, self.bound_true,
+                                      rows, self._solid, SWEEP_TOL_M, 0.01)
+        if ks < 0:
+            ks = ka if s == 0.0 else k
+        return clear, k, env - radius, Sweep(
+            best - radius, int(ks), t0 + s * (t - t0),
+            t0 + contact * (t - t0) if contact >= 0.0 else math.nan)
+
 
 def _stack(obstacles: Sequence[Obstacle], dims: int) -> FloatArray:
     """Rows for every obstacle at ``t = 0`` (appearance ignored)."""
