@@ -135,6 +135,7 @@ class HybridPlanner:
         self.lookahead_m = getattr(base, "lookahead_m", 5.0)
         self._aim: np.ndarray | None = None  # the last direction the turn check chose
         self._radii: dict[bytes, float] = {}  # bounding radius by shape
+        self._set_radii: dict[bytes, np.ndarray] = {}  # every row's, by the set's shapes
         self._mode = "track"
         self._evading: str | None = None  # id of the obstacle being evaded
         self._side: np.ndarray | None = None  # the side it is passed on (unit, normal to r)
@@ -160,6 +161,20 @@ class HybridPlanner:
                 self._radii.clear()
             r = self._radii[key] = float(bounding_radius(axes, exps))
         return r
+
+    def _radii_of(self, oset: ObstacleSet) -> np.ndarray:
+        """:meth:`_bounding_radius` of every row of ``oset``, remembered per set of shapes (the
+        same obstacles in view cycle after cycle: one look-up instead of one a row)."""
+        key = np.concatenate((oset.semi_axes, oset.exponents), axis=1).tobytes()
+        radii = self._set_radii.get(key)
+        if radii is None:
+            if len(self._set_radii) > 256:
+                self._set_radii.clear()
+            axes, exps = oset.semi_axes, oset.exponents
+            radii = self._set_radii[key] = np.array(
+                [self._bounding_radius(axes[k], exps[k]) for k in range(len(oset))],
+                dtype=np.float64)
+        return radii
 
     def reset(self, seed: int | None = None) -> None:
         """Back to ``track``; resets the base planner and the escape."""
@@ -228,8 +243,7 @@ class HybridPlanner:
         near = np.linalg.norm(pb - p, axis=1) - rad < reach
         static = np.flatnonzero(~is_moving) if cfg.static_horizon_s > 0.0 else moving[:0]
         if static.size:
-            bound = np.array([self._bounding_radius(oset.semi_axes[k], oset.exponents[k])
-                              for k in static])
+            bound = self._radii_of(oset)[static]
             d = np.linalg.norm(oset.centers[static] - p, axis=1) - bound
             static = static[d < ob.speed * cfg.static_horizon_s + 1.0]
         if not near.any() and not static.size:
@@ -329,8 +343,7 @@ class HybridPlanner:
             vel = oset.velocities
             moving = np.any(vel != 0.0, axis=1)
             if moving.any():
-                for k in np.flatnonzero(moving):
-                    radii[k] = self._bounding_radius(oset.semi_axes[k], oset.exponents[k])
+                radii[moving] = self._radii_of(oset)[moving]
                 evasion = assess(
                     ob.position, _ground(ob), oset, radii, config=self.cone,
                     omega_max=self.vehicle.omega_max(self.dims), speed=self.vehicle.speed_mps,

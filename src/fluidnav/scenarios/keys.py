@@ -89,6 +89,7 @@ class Strict(BaseModel):
         allow_inf_nan=False,
         frozen=True,
         populate_by_name=False,
+        defer_build=True,  # the validators are built on first use, inside the scenario's
     )
 
 
