@@ -63,6 +63,12 @@ class _Near(NamedTuple):
     static: ObstacleSet
 
 
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=1)``, bit for bit (it is ``sqrt(sum(x * x, axis=1))`` for real
+    ``x``), without its checks."""
+    return np.sqrt(np.add.reduce(x * x, axis=1))
+
+
 def _ground(ob: Observation) -> np.ndarray:
     """The vehicle's velocity over ground: through the water plus the current it is told."""
     if ob.current is None:
@@ -239,12 +245,13 @@ class HybridPlanner:
         is_moving = np.any(oset.velocities != 0.0, axis=1)
         moving = np.flatnonzero(is_moving)
         pb, vb, rad = oset.centers[moving], oset.velocities[moving], radii[moving]
-        reach = (ob.speed + np.linalg.norm(vb, axis=1)) * cfg.horizon_s + cfg.gap_m
-        near = np.linalg.norm(pb - p, axis=1) - rad < reach
+        dist = _row_norms(oset.centers - p)  # every row's at once: the same numbers
+        reach = (ob.speed + _row_norms(vb)) * cfg.horizon_s + cfg.gap_m
+        near = dist[moving] - rad < reach
         static = np.flatnonzero(~is_moving) if cfg.static_horizon_s > 0.0 else moving[:0]
         if static.size:
             bound = self._radii_of(oset)[static]
-            d = np.linalg.norm(oset.centers[static] - p, axis=1) - bound
+            d = dist[static] - bound
             static = static[d < ob.speed * cfg.static_horizon_s + 1.0]
         if not near.any() and not static.size:
             return None

@@ -528,6 +528,8 @@ class Remus100Vehicle:
                                 f"({params.max_rpm:g}), needs {self.rpm_cruise:.0f} rpm at "
                                 f"{params.speed_mps:g} m/s")
         self._zero = np.zeros(3)
+        self._cur = np.zeros(3)  # the current and the command of a step, reused every step
+        self._cmd = np.zeros(3)
 
     def initial_state(self, position: Any, heading: float, pitch: float) -> FloatArray:
         """At the pose, running straight at the cruise speed with the propeller at its rpm."""
@@ -555,10 +557,12 @@ class Remus100Vehicle:
              current: FloatArray | None) -> FloatArray:
         """:func:`remus100_step` under ``command = (delta_r, delta_s, n)`` in ``current``."""
         cur = self._zero
-        if current is not None:
-            cur = np.zeros(3)
+        if current is not None:  # the kernel reads both buffers and keeps neither
+            cur = self._cur
+            cur.fill(0.0)
             cur[: len(current)] = current
-        cmd = np.array([command[0], command[1], command[2]], dtype=np.float64)
+        cmd = self._cmd
+        cmd[0], cmd[1], cmd[2] = command[0], command[1], command[2]
         return remus100_step(state, cmd, cur, float(dt), self.params.max_step_s, self._mrb,
                              self._ma, self._minv, self._c)
 
