@@ -177,6 +177,15 @@ def test_clean_float_moves_no_value_by_more_than_5e_12_of_itself(x: float) -> No
     assert float(numbers.number_text(x)) == c
 
 
+@settings(max_examples=2000, deadline=None)
+@given(st.lists(st.floats() | st.integers(-10**13, 10**13).map(float)
+                | st.tuples(st.floats(-1e6, 1e6), st.integers(0, 13)).map(lambda a: round(*a)),
+                min_size=1, max_size=8))
+def test_number_texts_writes_each_value_as_number_text(xs: list[float]) -> None:
+    # the column writer skips the round trip through a float where .12g is positional
+    assert numbers.number_texts(xs) == [numbers.number_text(x) for x in xs]
+
+
 def test_the_run_files_hold_no_float_noise(tmp_path: Path, run3: EpisodeResult) -> None:
     from fluidnav.metrics import episode_metrics
 

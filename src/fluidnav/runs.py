@@ -109,6 +109,13 @@ def _csv_text(header: Iterable[str], columns: list[list[str]]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(tuple(header))
+    rows = list(map(",".join, zip(*columns, strict=True)))
+    body = "\n".join(rows) + "\n" if rows else ""
+    # the csv module quotes only a cell holding a comma, a quote or a line break (or the lone
+    # cell of a row): where the counts show none, the plain join is its text, much faster
+    if (len(columns) > 1 and body.count(",") == len(rows) * (len(columns) - 1)
+            and body.count("\n") == len(rows) and '"' not in body and "\r" not in body):
+        return buf.getvalue() + body
     w.writerows(zip(*columns, strict=True))
     return buf.getvalue()
 
@@ -163,7 +170,9 @@ def obstacles_csv(result: EpisodeResult) -> str:
     centers, exists = obstacle_tracks(sc.obstacles, sc.dims, result.t)
     times = number_texts(result.t)
     pad = ["0.0"] if sc.dims == 2 else []
-    rows: list[tuple[int, int, str]] = []  # (sample, obstacle, text after the time)
+    samples: list[np.ndarray] = []  # each row's sample, obstacle and text after the time
+    which: list[np.ndarray] = []
+    texts: list[str] = []
     for k, o in enumerate(sc.obstacles):
         when = np.flatnonzero(exists[k])
         if not when.size:
@@ -171,13 +180,20 @@ def obstacles_csv(result: EpisodeResult) -> str:
         name = _cell(o.id or f"obstacle{k}")
         if o.is_moving:
             xyz = [number_texts(centers[k, when, i]) for i in range(sc.dims)]
-            rows += [(int(j), k, ",".join((name, *cells, *pad)))
-                     for j, *cells in zip(when.tolist(), *xyz, strict=True)]
+            head = [name] * when.size
+            texts += map(",".join, zip(head, *xyz, *([c] * when.size for c in pad), strict=True))
         else:
             cells = [number_text(float(x)) for x in centers[k, 0]]
-            rows.append((int(when[0]), k, ",".join((name, *cells, *pad))))
-    rows.sort(key=lambda r: (r[0], r[1]))
-    body = "".join(f"{times[j]},{text}\n" for j, _, text in rows)
+            texts.append(",".join((name, *cells, *pad)))
+            when = when[:1]
+        samples.append(when)
+        which.append(np.full(when.size, k))
+    if not texts:
+        return ",".join(OBSTACLE_COLUMNS) + "\n"
+    sample = np.concatenate(samples)
+    order = np.lexsort((np.concatenate(which), sample))  # by sample, then obstacle: no ties
+    body = "".join([f"{times[j]},{texts[i]}\n"
+                    for i, j in zip(order.tolist(), sample[order].tolist(), strict=True)])
     return ",".join(OBSTACLE_COLUMNS) + "\n" + body
 
 
