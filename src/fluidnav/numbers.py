@@ -42,30 +42,18 @@ def number_text(x: float) -> str:
     return repr(clean_float(x))
 
 
-def _text(v: float) -> str:
-    """:func:`number_text` of ``v``, mostly without the round trip through a float.
-
-    When ``f"{v:.12g}"`` is positional (no exponent, not inf or NaN) it is already
-    :func:`number_text`'s digits: the shortest decimal that reads back as the float nearest to
-    a decimal of at most 12 significant digits is that decimal (two such decimals lie at least
-    1e-12 of themselves apart, two neighbouring floats 2.2e-16), and ``repr`` is positional
-    for every exponent ``.12g`` writes positionally; only the ``.0`` of a whole number and the
-    sign of ``-0`` differ. Anything else takes :func:`number_text`'s own way.
-    """
-    t = f"{v:.12g}"
-    if "e" in t or "n" in t:
-        return repr(float(t) + 0.0)
-    if "." in t:
-        return t
-    return "0.0" if t == "-0" else t + ".0"
-
-
 def number_texts(values: Iterable[float] | np.ndarray) -> list[str]:
-    """:func:`number_text` of every value of a column (faster than ``repr`` of each).
+    """:func:`number_text` of every value of a column (faster than it, value by value).
 
     Examples
     --------
     >>> number_texts([0.1 + 0.2, -0.0, 100.0, 1e-05, 1.5e13, float("nan"), -2.50000000000001])
     ['0.3', '0.0', '100.0', '1e-05', '15000000000000.0', 'nan', '-2.5']
     """
-    return [_text(v) for v in np.asarray(values, np.float64).tolist()]
+    # A positional ``f"{v:.12g}"`` with a point is already number_text's: the shortest decimal
+    # that reads back as the float nearest to a decimal of at most 12 significant digits is
+    # that decimal (two such decimals lie at least 1e-12 of themselves apart, two neighbouring
+    # floats 2.2e-16), and repr writes positionally every exponent .12g does. The rest (whole
+    # numbers, exponents, -0, inf, NaN) take number_text's round trip.
+    texts = [f"{v:.12g}" for v in np.asarray(values, np.float64).tolist()]
+    return [t if "." in t and "e" not in t else repr(float(t) + 0.0) for t in texts]
