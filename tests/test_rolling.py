@@ -28,6 +28,7 @@ from fluidnav.rolling import (
     _evaluate_batch,
     evaluate_candidates,
 )
+from fluidnav.rolling.segment import segment_gamma
 from fluidnav.vehicles import VehicleParams
 
 U = 1.5
@@ -88,13 +89,39 @@ def slow_score(
         if depth is not None:
             z = path[1:, 2]
             viol += np.sum(np.maximum(depth[0] - z, 0.0) + np.maximum(z - depth[1], 0.0))
-    for j in range(1, len(path)):
-        if len(obstacles):
-            gam = obstacles.moved(j * dt).gamma(path[j])
-            viol += 10.0 * np.sum(np.maximum(1.0 - gam, 0.0))
+    if len(obstacles):
+        viol += 10.0 * np.sum(np.maximum(1.0 - least_gamma_along(path, obstacles, dt), 0.0))
     length = np.sum(np.linalg.norm(steps, axis=1))
     cost = length + np.linalg.norm(path[-1] - goal) + w_s * turn
     return float(cost), float(viol)
+
+
+def least_gamma_along(path: np.ndarray, obstacles: ObstacleSet, dt: float) -> np.ndarray:
+    """(N, K): the least Gamma of every obstacle along every straight step of ``path``, the
+    centres moving over the step; a step that starts inside is judged by its end.
+
+    Gamma along a straight step is convex in its fraction f: a ternary search finds the least
+    (another algorithm than the kernel's cutting planes)."""
+    a, b = path[:-1, None, :], path[1:, None, :]
+    t0 = (np.arange(len(path) - 1) * dt)[:, None]
+    s, e2 = obstacles.semi_axes, 2.0 * obstacles.exponents
+
+    def gam(f: np.ndarray) -> np.ndarray:
+        p = a + f[..., None] * (b - a)
+        c = obstacles.centers + obstacles.velocities * (t0 + f * dt)[..., None]
+        local = np.einsum("nkj,kji->nki", p - c, obstacles.rotations)
+        return np.sum(np.abs(local / s) ** e2, axis=-1)
+
+    shape = (len(path) - 1, len(obstacles))
+    lo, hi = np.zeros(shape), np.ones(shape)
+    for _ in range(120):
+        m1, m2 = lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0
+        left = gam(m1) < gam(m2)
+        hi = np.where(left, m2, hi)
+        lo = np.where(left, lo, m1)
+    g0, g1 = gam(np.zeros(shape)), gam(np.ones(shape))
+    least = np.minimum(np.minimum(g0, g1), gam(0.5 * (lo + hi)))
+    return np.where(g0 < 1.0, g1, least)
 
 
 def slow_cruise_path(
@@ -267,6 +294,44 @@ def test_rejects_pitch_beyond_theta_max() -> None:
     s = scores([[1.0, 1.0, 0.0]], ObstacleSet.empty(3), goal=goal, pitch=math.radians(45.0))
     assert not s.feasible[0]
     assert s.violation[0] == pytest.approx(10 * (math.radians(45.0) - THETA_MAX))
+
+
+def _segment(oset: ObstacleSet, start: Any, end: Any, t: float = 0.0, dt: float = 1.0
+             ) -> float:
+    d = oset.dim
+    scratch = [np.empty(d) for _ in range(3)]
+    p, q = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    return float(segment_gamma(p, q - p, np.ascontiguousarray(oset.data), 0, t, dt, d,
+                               *scratch))
+
+
+def test_a_step_that_cuts_a_corner_between_its_ends_is_caught() -> None:
+    # both ends outside the box's envelope, the straight step between them through its corner
+    box = ObstacleSet.from_obstacles([cuboid((0.0, 0.0, 0.0), (2.0, 2.0, 2.0), exponent=8.0)])
+    start, end = np.array([2.3, 1.0, 0.0]), np.array([1.0, 2.3, 0.0])
+    assert box.gamma(start).min() > 1.0 and box.gamma(end).min() > 1.0
+    dense = box.gamma(start + np.linspace(0.0, 1.0, 10001)[:, None] * (end - start)).min()
+    assert dense < 0.05  # 0.49 m inside the corner
+    assert _segment(box, start, end) == pytest.approx(dense, rel=1e-6)
+
+
+@SETTINGS
+@given(scenes(), st.tuples(*[st.floats(-6.0, 6.0)] * 3), st.floats(0.0, 8.0))
+def test_least_gamma_along_a_step_matches_a_ternary_search(
+    oset: ObstacleSet, step: tuple[float, float, float], t: float
+) -> None:
+    # steps through every envelope's neighbourhood, the centres moving
+    for k in range(len(oset)):
+        one = oset.take([k])
+        start = one.centers[0] + one.velocities[0] * t - 0.6 * np.asarray(step)
+        end = start + np.asarray(step)
+        got = _segment(one, start, end, t=t)
+        path = np.array([start, end])
+        ref = float(least_gamma_along(path, one.moved(t), 1.0)[0, 0])
+        if ref >= 1.0:
+            assert got >= 1.0 - 1e-9  # clear, or within rounding of touching
+        else:
+            assert got == pytest.approx(ref, rel=1e-7, abs=1e-9)
 
 
 def test_rejects_entering_an_envelope() -> None:

@@ -28,9 +28,9 @@ from ..obstacles import (
     C_EXPS,
     C_VEL,
     NCOL,
-    gamma_row,
 )
 from .config import TWO_PI
+from .segment import segment_clear_of, segment_gamma
 
 W_ENVELOPE = 10.0  # weight of an envelope deficit (1 - Gamma) in the violation
 
@@ -154,6 +154,10 @@ def _evaluate_moved(
     far2 = _far_squared(obs, d)
     v = np.empty(d)
     pos = np.empty(d)
+    start = np.empty(d)
+    sa = np.empty(d)  # scratch of segment_gamma
+    sb = np.empty(d)
+    se = np.empty(d)
     for c in range(m):
         prm[P_RHO0] = cands[c, 0]
         prm[P_SIGMA0] = cands[c, 1]
@@ -171,6 +175,7 @@ def _evaluate_moved(
         th_prev = th0
         arrived = False
         abandoned = False
+        e_prev = 0.0
         for j in range(n):
             if abandoned:
                 for i in range(d):
@@ -225,6 +230,7 @@ def _evaluate_moved(
                 arrived = True
             e = 0.0
             for i in range(d):
+                start[i] = pos[i]
                 pos[i] += v[i]
                 paths[c, j + 1, i] = pos[i]
                 e += (pos[i] - p0[i]) ** 2
@@ -253,18 +259,18 @@ def _evaluate_moved(
                     vio += pos[2] - z_hi
             psi_prev = psi
             th_prev = th
-            # Gamma >= 1 for every obstacle where it is at the end of the step; the rows past
-            # n_flow cannot be reached while the path stays within ``reach`` of p0
-            n_check = nk if (n_flow < nk and math.sqrt(e) > reach) else n_flow
-            t = (j + 1) * dt
+            # Gamma >= 1 for every obstacle all along the step (segment_gamma: its least value
+            # over the straight step, not only at its end); the rows past n_flow cannot be
+            # reached while the step stays within ``reach`` of p0 (both ends within it)
+            e = math.sqrt(e)
+            n_check = nk if (n_flow < nk and max(e, e_prev) > reach) else n_flow
+            e_prev = e
+            t = j * dt
             for k in range(n_check):
-                dd = 0.0  # beyond 1.01 ||s|| of the centre Gamma > 1: nothing to add (exact)
-                for i in range(d):
-                    q = pos[i] - obs[k, C_CENTER + i] - obs[k, C_VEL + i] * t
-                    dd += q * q
-                if dd > far2[k]:
+                # beyond 1.01 ||s|| of the centre Gamma > 1: nothing to add (exact)
+                if segment_clear_of(start, v, obs, k, t, dt, d, far2[k]):
                     continue
-                gk = gamma_row(pos, obs, k, t, d)
+                gk = segment_gamma(start, v, obs, k, t, dt, d, sa, sb, se)
                 if gk < 1.0:
                     vio += W_ENVELOPE * (1.0 - gk)
             if prune and bound < math.inf:
