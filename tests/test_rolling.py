@@ -72,9 +72,10 @@ def wrap(a: np.ndarray) -> np.ndarray:
 
 def slow_score(
     path: np.ndarray, obstacles: ObstacleSet, *, heading: float, pitch: float, goal: np.ndarray,
-    dt: float, depth: tuple[float, float] | None = None, w_s: float = 1.0,
+    dt: float, depth: tuple[float, float] | None = None, w_s: float = 1.0, swept: bool = False,
 ) -> tuple[float, float]:
-    """Cost and violation of a predicted path (N+1, D), from SPEC 5 directly."""
+    """Cost and violation of a predicted path (N+1, D), from SPEC 5 directly; ``swept``: the
+    envelopes checked all along each step (``swept_check``), else at the step ends."""
     steps = np.diff(path, axis=0)
     psi = np.arctan2(steps[:, 1], steps[:, 0])
     dpsi = np.abs(wrap(psi - np.r_[heading, psi[:-1]]))
@@ -89,8 +90,12 @@ def slow_score(
         if depth is not None:
             z = path[1:, 2]
             viol += np.sum(np.maximum(depth[0] - z, 0.0) + np.maximum(z - depth[1], 0.0))
-    if len(obstacles):
+    if len(obstacles) and swept:
         viol += 10.0 * np.sum(np.maximum(1.0 - least_gamma_along(path, obstacles, dt), 0.0))
+    elif len(obstacles):
+        for j in range(1, len(path)):
+            gam = obstacles.moved(j * dt).gamma(path[j])
+            viol += 10.0 * np.sum(np.maximum(1.0 - gam, 0.0))
     length = np.sum(np.linalg.norm(steps, axis=1))
     cost = length + np.linalg.norm(path[-1] - goal) + w_s * turn
     return float(cost), float(viol)
@@ -229,6 +234,42 @@ def test_cruise_prediction_matches_slow_path(
             assert s.feasible[i] == (viol == 0.0)
 
 
+@SETTINGS
+@given(scenes(), candidates_3d, st.floats(-0.3, 0.3), st.floats(-0.2, 0.2))
+def test_swept_check_matches_slow_path(
+    oset: ObstacleSet, cands: list[tuple[float, float, float]], heading: float, pitch: float,
+) -> None:
+    s = scores(cands, oset, heading=heading, pitch=pitch, swept_check=True)
+    end = scores(cands, oset, heading=heading, pitch=pitch)
+    np.testing.assert_array_equal(s.paths, end.paths)  # the same predictions, checked more
+    assert np.all(s.violation >= end.violation - 1e-9)
+    for i in range(len(cands)):
+        cost, viol = slow_score(s.paths[i], oset, heading=heading, pitch=pitch, goal=GOAL,
+                                dt=1.0, swept=True)
+        assert s.cost[i] == pytest.approx(cost, rel=1e-9)
+        assert s.violation[i] == pytest.approx(viol, rel=1e-6, abs=1e-8)
+
+
+def test_the_swept_check_rejects_a_cut_the_end_check_lets_pass() -> None:
+    # a thin plate across the straight path (left out of the flow: n_flow = 0), between the
+    # step ends at x = 9 and 10.5 m: invisible at the ends
+    plate = cuboid((9.75, 0.0, 10.0), (0.2, 6.0, 6.0), exponent=8.0)
+    data = np.ascontiguousarray(ObstacleSet.from_obstacles([plate]).data)
+
+    def violation(swept: bool) -> float:
+        paths = np.empty((1, 11, 3))
+        cost, viol = np.empty(1), np.empty(1)
+        _evaluate_batch(START, 0.0, 0.0, GOAL, data, 0, 0.0, BASE.array,
+                        np.array([[1.0, 1.0, 0.0]]), 1.0, R_MAX, Q_MAX, THETA_MAX, -np.inf,
+                        np.inf, 1.0, True, swept, False, np.inf, paths, cost, viol,
+                        np.zeros(3), False)
+        np.testing.assert_allclose(paths[0, :, 0], 1.5 * np.arange(11))  # straight through
+        return float(viol[0])
+
+    assert violation(False) == 0.0
+    assert violation(True) == pytest.approx(10.0)  # Gamma = 0 at the plate's middle plane
+
+
 def test_cruise_steps_have_the_cruise_speed() -> None:
     oset = ObstacleSet.from_obstacles([sphere((18.0, 1.0, 10.0), 5.0)])
     s = scores([[3.0, 0.05, 0.0], [0.3, 1.0, 1.0]], oset)
@@ -363,8 +404,8 @@ def test_far_rows_are_checked_only_outside_the_reach() -> None:
         cost, viol = np.empty(1), np.empty(1)
         _evaluate_batch(START, 0.0, 0.0, GOAL, data, 0, reach, BASE.array,
                         np.array([[1.0, 1.0, 0.0]]), 1.0, R_MAX, Q_MAX, THETA_MAX, -np.inf,
-                        np.inf, 1.0, True, False, np.inf, paths, cost, viol, np.zeros(3),
-                        False)
+                        np.inf, 1.0, True, True, False, np.inf, paths, cost, viol,
+                        np.zeros(3), False)
         np.testing.assert_allclose(paths[0, :, 0], 1.5 * np.arange(11))  # straight through
         return float(viol[0])
 

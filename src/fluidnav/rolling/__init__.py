@@ -20,18 +20,35 @@ Prediction
     ``rho0``, the least ``sigma0``) to any that turn, and creeps towards the standing point. A
     constant-speed vehicle cannot slow down, and at constant speed such candidates run into the
     envelope and are rejected. A prediction that would pass the goal ends on it.
+
+    With ``turn_limited`` (the default) a cruising step turns towards the flow's direction no
+    faster than the vehicle can: its heading at most ``r_max * step_s`` from the step before's
+    (the first from the vehicle's), its pitch at most ``q_max * step_s`` from it and within
+    ``theta_max``. The path checked is then one the vehicle can fly. Where the flow turns
+    faster than that (at a box's corner, round a plate) a free turn makes every candidate
+    infeasible for the turn alone, the least violation wins whatever its path, and the
+    vehicle, lagging behind the flow, cuts into the planning margin: in dense static clutter
+    (``benchmarks/bench_clutter.py``) by up to 0.46 m of 1 m, while a limited turn that would
+    run into an envelope rejects the candidate.
 Feasibility
     At every step ``|dpsi| <= r_max * step_s`` and ``|dtheta| <= q_max * step_s`` (the heading
     and pitch of each predicted step against those of the step before; the first against the
     vehicle's current heading and pitch), ``|theta| <= theta_max``, the depth within
-    ``depth_limits`` and ``Gamma_k >= 1`` for every obstacle (the envelopes given are the grown
-    planning envelopes). In 2-D there is no pitch and no depth.
+    ``depth_limits`` and ``Gamma_k >= 1`` for every obstacle at the end of each step (the
+    envelopes given are the grown planning envelopes). With ``swept_check`` the envelopes are
+    checked all along each straight step, the obstacles moving over it, where a path could
+    pass its ends just outside an envelope and cut in between them
+    (:mod:`fluidnav.rolling.segment`; a first step that starts inside an envelope is judged by
+    its end). In 2-D there is no pitch and no depth.
 Violation
     The sum over the steps of every excess: turn, pitch-rate and pitch excess in radians,
-    depth excess in metres, and ``10 * (1 - Gamma_k)`` for each envelope entered (entering an
-    envelope outweighs turning too fast); in cruise mode also 1 for each step where the flow
-    vanishes short of the goal (the vehicle cannot stand still). Feasible means a violation of
-    exactly 0.
+    depth excess in metres, and ``10 * (1 - Gamma_k)`` for each envelope entered (with
+    ``swept_check`` ``Gamma_k`` is its least value along the step; entering an envelope
+    outweighs turning too fast); in
+    cruise mode also 1 for each step where the flow vanishes short of the goal (the vehicle
+    cannot stand still). Feasible means a violation of exactly 0. A turn-limited step keeps
+    the rate and pitch limits by construction (only the last step, ending on the goal, can
+    break them).
 Cost
     Predicted path length + ``||P_N - G||`` + ``smoothness_weight * sum(|dpsi| + |dtheta|)``.
 

@@ -58,6 +58,13 @@ class RollingConfig:
         Pattern-search iterations after the grid (>= 0).
     prediction : {"cruise", "flow"}
         Fly the flow's direction at the cruise speed (default), or the flow's own velocity.
+    swept_check : bool
+        Check ``Gamma >= 1`` all along each straight predicted step, the obstacles moving over
+        it (:mod:`fluidnav.rolling.segment`: exact, no sampling), instead of at the step ends
+        only (the default). Off by default: in dense static clutter it did not keep the
+        margin the end-only check loses (``benchmarks/bench_clutter.py``, 300 scenes of
+        40-60 m: least envelope clearance 0.54 m with it as without it), whose cause is not
+        the gap between samples (see ``step_s``).
     cull_margin_m : float or None
         Obstacles farther than ``N * step_s * U + cull_margin_m`` over the whole horizon are left
         out of the predicted flow; None keeps all. The default 30 m (45 m in all at 1.5 m/s)
@@ -94,6 +101,7 @@ class RollingConfig:
     smoothness_weight: float = 1.0
     refine_iterations: int = 2
     prediction: Literal["cruise", "flow"] = "cruise"
+    swept_check: bool = False
     cull_margin_m: float | None = 30.0
     regrid_every: int = 5
     prune: bool = True

@@ -28,6 +28,7 @@ from ..obstacles import (
     C_EXPS,
     C_VEL,
     NCOL,
+    gamma_row,
 )
 from .config import TWO_PI
 from .segment import segment_clear_of, segment_gamma
@@ -66,6 +67,7 @@ def _evaluate_batch(
     z_hi: float,
     w_s: float,
     cruise: bool,
+    swept: bool,
     prune: bool,
     bound: float,
     paths: FloatArray,
@@ -95,7 +97,7 @@ def _evaluate_batch(
     obs_t = _over_horizon(obs, n_flow, paths.shape[1] - 1, dt, p0.shape[0])
     return _evaluate_moved(
         p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm0, cands, dt, dpsi_max, dth_max,
-        theta_max, z_lo, z_hi, w_s, cruise, prune, bound, paths, cost, viol, cur, has_cur,
+        theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, paths, cost, viol, cur, has_cur,
     )
 
 
@@ -135,6 +137,7 @@ def _evaluate_moved(
     z_hi: float,
     w_s: float,
     cruise: bool,
+    swept: bool,
     prune: bool,
     bound: float,
     paths: FloatArray,
@@ -259,18 +262,26 @@ def _evaluate_moved(
                     vio += pos[2] - z_hi
             psi_prev = psi
             th_prev = th
-            # Gamma >= 1 for every obstacle all along the step (segment_gamma: its least value
-            # over the straight step, not only at its end); the rows past n_flow cannot be
-            # reached while the step stays within ``reach`` of p0 (both ends within it)
+            # Gamma >= 1 for every obstacle where it is at the end of the step (``swept``: all
+            # along the step, segment_gamma); the rows past n_flow cannot be reached while the
+            # step stays within ``reach`` of p0 (both its ends within it)
             e = math.sqrt(e)
-            n_check = nk if (n_flow < nk and max(e, e_prev) > reach) else n_flow
+            n_check = nk if (n_flow < nk and max(e, e_prev if swept else e) > reach) else n_flow
             e_prev = e
-            t = j * dt
+            t = (j + 1) * dt
             for k in range(n_check):
-                # beyond 1.01 ||s|| of the centre Gamma > 1: nothing to add (exact)
-                if segment_clear_of(start, v, obs, k, t, dt, d, far2[k]):
-                    continue
-                gk = segment_gamma(start, v, obs, k, t, dt, d, sa, sb, se)
+                if swept:
+                    if segment_clear_of(start, v, obs, k, j * dt, dt, d, far2[k]):
+                        continue
+                    gk = segment_gamma(start, v, obs, k, j * dt, dt, d, sa, sb, se)
+                else:
+                    dd = 0.0  # beyond 1.01 ||s|| of the centre Gamma > 1: nothing to add (exact)
+                    for i in range(d):
+                        q = pos[i] - obs[k, C_CENTER + i] - obs[k, C_VEL + i] * t
+                        dd += q * q
+                    if dd > far2[k]:
+                        continue
+                    gk = gamma_row(pos, obs, k, t, d)
                 if gk < 1.0:
                     vio += W_ENVELOPE * (1.0 - gk)
             if prune and bound < math.inf:
@@ -412,6 +423,7 @@ def _search(
     z_hi: float,
     w_s: float,
     cruise: bool,
+    swept: bool,
     prune: bool,
     cands: FloatArray,
     cost: FloatArray,
@@ -442,7 +454,7 @@ def _search(
     obs_t = _over_horizon(obs, n_flow, n, dt, d)
     bound = _evaluate_moved(
         p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[:g], dt, dpsi_max, dth_max,
-        theta_max, z_lo, z_hi, w_s, cruise, prune, math.inf, paths[:g], cost[:g], viol[:g],
+        theta_max, z_lo, z_hi, w_s, cruise, swept, prune, math.inf, paths[:g], cost[:g], viol[:g],
         cur, has_cur,
     )
     best = 0
@@ -477,7 +489,7 @@ def _search(
             continue
         found = _evaluate_moved(
             p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[m : m + cnt], dt, dpsi_max,
-            dth_max, theta_max, z_lo, z_hi, w_s, cruise, prune, bound, paths[:cnt],
+            dth_max, theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, paths[:cnt],
             cost[m : m + cnt], viol[m : m + cnt], cur, has_cur,
         )
         bound = min(bound, found)

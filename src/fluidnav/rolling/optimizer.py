@@ -118,6 +118,7 @@ def evaluate_candidates(
     smoothness_weight: float = 1.0,
     prediction: Literal["cruise", "flow"] = "cruise",
     current: Any = None,
+    swept_check: bool = False,
 ) -> CandidateScores:
     """Predict, check and score a batch of candidate coefficients in one numba call.
 
@@ -152,6 +153,9 @@ def evaluate_candidates(
     current : array_like, shape (D,), optional
         The water's velocity, m/s (NED): a cruising step goes along the flow at the ground
         speed of a vehicle holding that course, the flow's step drifts with it.
+    swept_check : bool
+        Check the envelopes all along each straight step, not only at its end
+        (``RollingConfig.swept_check``).
 
     Returns
     -------
@@ -195,7 +199,8 @@ def evaluate_candidates(
         cands, p0, _finite("heading", heading), _finite("pitch", pitch), g, data, len(data),
         math.inf, base.array, int(horizon_steps), dt, vehicle.max_yaw_rate * dt,
         vehicle.max_pitch_rate * dt, vehicle.max_pitch, z_lo, z_hi,
-        float(smoothness_weight), prediction == "cruise", *_current(current, dim),
+        float(smoothness_weight), prediction == "cruise", bool(swept_check),
+        *_current(current, dim),
     )
 
 
@@ -218,6 +223,7 @@ def _run(
     z_hi: float,
     w_s: float,
     cruise: bool,
+    swept: bool,
     cur: FloatArray,
     has_cur: bool,
 ) -> CandidateScores:
@@ -227,7 +233,7 @@ def _run(
     viol = np.empty(m)
     _evaluate_batch(
         p0, psi0, th0, goal, data, n_flow, reach, prm, cands, dt, dpsi_max, dth_max, theta_max,
-        z_lo, z_hi, w_s, cruise, False, math.inf, paths, cost, viol, cur, has_cur,
+        z_lo, z_hi, w_s, cruise, swept, False, math.inf, paths, cost, viol, cur, has_cur,
     )
     if not (np.all(np.isfinite(cost)) and np.all(np.isfinite(viol))):
         raise PlannerError("rolling: a prediction is not finite (check the obstacles and goal)")
@@ -475,7 +481,7 @@ class RollingOptimizer:
             warm, grid, self._lo, self._hi, self._bounds, self._steps0, 3 if d == 3 else 2,
             self._periodic(), c.refine_iterations, c.step_s, self._dpsi_max, self._dth_max,
             self.vehicle.max_pitch, self._z_lo, self._z_hi, c.smoothness_weight, self._cruise,
-            c.prune,
+            c.swept_check, c.prune,
             cands, cost, viol, path, *_current(current, d),
         )
         if np.isnan(cost[:m]).any() or np.isnan(viol[:m]).any():

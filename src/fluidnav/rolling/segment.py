@@ -87,8 +87,10 @@ def segment_gamma(
         a[i] = ai / s
         b[i] = bi / s
         e2[i] = 2.0 * obs[k, C_EXPS + i]
-    glo, dlo = _gamma_slope(a, b, e2, 0.0, d)
     ghi, dhi = _gamma_slope(a, b, e2, 1.0, d)
+    if dhi <= 0.0:
+        return ghi  # still falling at the end: the convex Gamma fell all along (or starts inside)
+    glo, dlo = _gamma_slope(a, b, e2, 0.0, d)
     if glo < 1.0:
         return ghi
     best = min(glo, ghi)

@@ -234,6 +234,8 @@ KEYS: dict[type, dict[str, FileKey]] = {
         "prediction": FileKey("prediction", "How a candidate is predicted: 'cruise' flies the "
                               "flow's direction at the cruise speed, 'flow' the flow's own "
                               "velocity."),
+        "swept_check": FileKey("swept_check", "Check the planning envelopes all along each "
+                               "predicted step, not only at its end."),
         "cull_margin_m": FileKey("cull_margin_m", "Obstacles farther than the horizon's reach "
                                  "plus this are left out of the prediction, m (none: keep all).",
                                  constraints=_NONNEG),
