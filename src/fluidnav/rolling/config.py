@@ -34,12 +34,19 @@ class RollingConfig:
         envelope (at least 3 m once grown by the default 0.5-m radius and 1-m margin), so a
         step cannot jump over one, and the per-step turn limit ``r_max * step_s`` (15 deg) is
         coarse enough to be meaningful for a 1-s Euler step. A smaller step costs
-        proportionally more steps for the same look-ahead. But the envelopes are checked only
-        at the step ends: in dense static clutter (``benchmarks/bench_clutter.py``, 300 scenes
-        of 40-60 m, seed 13) the optimiser chose paths that cut into a planning envelope
-        between its samples, and 6 scenes lost up to 0.46 m of the 1-m margin (all reached);
-        ``step_s=0.5, horizon_steps=20`` kept all but 0.02 m of it, but made the vehicle circle
-        its goal in 1 of 300 random encounters: not the default until that is understood.
+        proportionally more steps for the same look-ahead. In dense static clutter
+        (``benchmarks/bench_clutter.py``'s scenes, 300 of 40-60 m, seed 13) 6 scenes lose up
+        to 0.46 m of the 1-m planning margin (all reached); ``step_s=0.5, horizon_steps=20``
+        kept all but 0.02 m of it, but made the vehicle circle its goal in 1 of 300 random
+        encounters. The gap between the step ends is not the cause: checked all along each
+        step (``swept_check``) 4 still do, the worst by the
+        same 0.46 m. In the worst (scene 30, a
+        rotated cuboid) every candidate's prediction turns faster than the vehicle can where
+        the flow rounds the box's corner, 4 to 8 steps ahead, so for 18 s no candidate is
+        feasible, the least violation wins whatever its path, and the vehicle, lagging behind
+        the flow, flies 0.96 m into the planning envelope. A prediction that turns no faster
+        than the vehicle (tried, not kept) fixed that scene but made it worse elsewhere: 15 of
+        the 300 below 0.97 m and one collision.
     rho0_bounds, sigma0_bounds : (float, float)
         Bounds of the repulsive and tangential coefficients (0 < low <= high).
     theta_bounds : (float, float)
