@@ -28,6 +28,7 @@ from fluidnav.rolling import (
     _evaluate_batch,
     evaluate_candidates,
 )
+from fluidnav.rolling.segment import segment_gamma
 from fluidnav.vehicles import VehicleParams
 
 U = 1.5
@@ -71,9 +72,10 @@ def wrap(a: np.ndarray) -> np.ndarray:
 
 def slow_score(
     path: np.ndarray, obstacles: ObstacleSet, *, heading: float, pitch: float, goal: np.ndarray,
-    dt: float, depth: tuple[float, float] | None = None, w_s: float = 1.0,
+    dt: float, depth: tuple[float, float] | None = None, w_s: float = 1.0, swept: bool = False,
 ) -> tuple[float, float]:
-    """Cost and violation of a predicted path (N+1, D), from SPEC 5 directly."""
+    """Cost and violation of a predicted path (N+1, D), from SPEC 5 directly; ``swept``: the
+    envelopes checked all along each step (``swept_check``), else at the step ends."""
     steps = np.diff(path, axis=0)
     psi = np.arctan2(steps[:, 1], steps[:, 0])
     dpsi = np.abs(wrap(psi - np.r_[heading, psi[:-1]]))
@@ -88,13 +90,43 @@ def slow_score(
         if depth is not None:
             z = path[1:, 2]
             viol += np.sum(np.maximum(depth[0] - z, 0.0) + np.maximum(z - depth[1], 0.0))
-    for j in range(1, len(path)):
-        if len(obstacles):
+    if len(obstacles) and swept:
+        viol += 10.0 * np.sum(np.maximum(1.0 - least_gamma_along(path, obstacles, dt), 0.0))
+    elif len(obstacles):
+        for j in range(1, len(path)):
             gam = obstacles.moved(j * dt).gamma(path[j])
             viol += 10.0 * np.sum(np.maximum(1.0 - gam, 0.0))
     length = np.sum(np.linalg.norm(steps, axis=1))
     cost = length + np.linalg.norm(path[-1] - goal) + w_s * turn
     return float(cost), float(viol)
+
+
+def least_gamma_along(path: np.ndarray, obstacles: ObstacleSet, dt: float) -> np.ndarray:
+    """(N, K): the least Gamma of every obstacle along every straight step of ``path``, the
+    centres moving over the step; a step that starts inside is judged by its end.
+
+    Gamma along a straight step is convex in its fraction f: a ternary search finds the least
+    (another algorithm than the kernel's cutting planes)."""
+    a, b = path[:-1, None, :], path[1:, None, :]
+    t0 = (np.arange(len(path) - 1) * dt)[:, None]
+    s, e2 = obstacles.semi_axes, 2.0 * obstacles.exponents
+
+    def gam(f: np.ndarray) -> np.ndarray:
+        p = a + f[..., None] * (b - a)
+        c = obstacles.centers + obstacles.velocities * (t0 + f * dt)[..., None]
+        local = np.einsum("nkj,kji->nki", p - c, obstacles.rotations)
+        return np.sum(np.abs(local / s) ** e2, axis=-1)
+
+    shape = (len(path) - 1, len(obstacles))
+    lo, hi = np.zeros(shape), np.ones(shape)
+    for _ in range(120):
+        m1, m2 = lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0
+        left = gam(m1) < gam(m2)
+        hi = np.where(left, m2, hi)
+        lo = np.where(left, lo, m1)
+    g0, g1 = gam(np.zeros(shape)), gam(np.ones(shape))
+    least = np.minimum(np.minimum(g0, g1), gam(0.5 * (lo + hi)))
+    return np.where(g0 < 1.0, g1, least)
 
 
 def slow_cruise_path(
@@ -202,6 +234,42 @@ def test_cruise_prediction_matches_slow_path(
             assert s.feasible[i] == (viol == 0.0)
 
 
+@SETTINGS
+@given(scenes(), candidates_3d, st.floats(-0.3, 0.3), st.floats(-0.2, 0.2))
+def test_swept_check_matches_slow_path(
+    oset: ObstacleSet, cands: list[tuple[float, float, float]], heading: float, pitch: float,
+) -> None:
+    s = scores(cands, oset, heading=heading, pitch=pitch, swept_check=True)
+    end = scores(cands, oset, heading=heading, pitch=pitch)
+    np.testing.assert_array_equal(s.paths, end.paths)  # the same predictions, checked more
+    assert np.all(s.violation >= end.violation - 1e-9)
+    for i in range(len(cands)):
+        cost, viol = slow_score(s.paths[i], oset, heading=heading, pitch=pitch, goal=GOAL,
+                                dt=1.0, swept=True)
+        assert s.cost[i] == pytest.approx(cost, rel=1e-9)
+        assert s.violation[i] == pytest.approx(viol, rel=1e-6, abs=1e-8)
+
+
+def test_the_swept_check_rejects_a_cut_the_end_check_lets_pass() -> None:
+    # a thin plate across the straight path (left out of the flow: n_flow = 0), between the
+    # step ends at x = 9 and 10.5 m: invisible at the ends
+    plate = cuboid((9.75, 0.0, 10.0), (0.2, 6.0, 6.0), exponent=8.0)
+    data = np.ascontiguousarray(ObstacleSet.from_obstacles([plate]).data)
+
+    def violation(swept: bool) -> float:
+        paths = np.empty((1, 11, 3))
+        cost, viol = np.empty(1), np.empty(1)
+        _evaluate_batch(START, 0.0, 0.0, GOAL, data, 0, 0.0, BASE.array,
+                        np.array([[1.0, 1.0, 0.0]]), 1.0, R_MAX, Q_MAX, THETA_MAX, -np.inf,
+                        np.inf, 1.0, True, swept, False, np.inf, paths, cost, viol,
+                        np.zeros(3), False)
+        np.testing.assert_allclose(paths[0, :, 0], 1.5 * np.arange(11))  # straight through
+        return float(viol[0])
+
+    assert violation(False) == 0.0
+    assert violation(True) == pytest.approx(10.0)  # Gamma = 0 at the plate's middle plane
+
+
 def test_cruise_steps_have_the_cruise_speed() -> None:
     oset = ObstacleSet.from_obstacles([sphere((18.0, 1.0, 10.0), 5.0)])
     s = scores([[3.0, 0.05, 0.0], [0.3, 1.0, 1.0]], oset)
@@ -269,6 +337,44 @@ def test_rejects_pitch_beyond_theta_max() -> None:
     assert s.violation[0] == pytest.approx(10 * (math.radians(45.0) - THETA_MAX))
 
 
+def _segment(oset: ObstacleSet, start: Any, end: Any, t: float = 0.0, dt: float = 1.0
+             ) -> float:
+    d = oset.dim
+    scratch = [np.empty(d) for _ in range(3)]
+    p, q = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    return float(segment_gamma(p, q - p, np.ascontiguousarray(oset.data), 0, t, dt, d,
+                               *scratch))
+
+
+def test_a_step_that_cuts_a_corner_between_its_ends_is_caught() -> None:
+    # both ends outside the box's envelope, the straight step between them through its corner
+    box = ObstacleSet.from_obstacles([cuboid((0.0, 0.0, 0.0), (2.0, 2.0, 2.0), exponent=8.0)])
+    start, end = np.array([2.3, 1.0, 0.0]), np.array([1.0, 2.3, 0.0])
+    assert box.gamma(start).min() > 1.0 and box.gamma(end).min() > 1.0
+    dense = box.gamma(start + np.linspace(0.0, 1.0, 10001)[:, None] * (end - start)).min()
+    assert dense < 0.05  # 0.49 m inside the corner
+    assert _segment(box, start, end) == pytest.approx(dense, rel=1e-6)
+
+
+@SETTINGS
+@given(scenes(), st.tuples(*[st.floats(-6.0, 6.0)] * 3), st.floats(0.0, 8.0))
+def test_least_gamma_along_a_step_matches_a_ternary_search(
+    oset: ObstacleSet, step: tuple[float, float, float], t: float
+) -> None:
+    # steps through every envelope's neighbourhood, the centres moving
+    for k in range(len(oset)):
+        one = oset.take([k])
+        start = one.centers[0] + one.velocities[0] * t - 0.6 * np.asarray(step)
+        end = start + np.asarray(step)
+        got = _segment(one, start, end, t=t)
+        path = np.array([start, end])
+        ref = float(least_gamma_along(path, one.moved(t), 1.0)[0, 0])
+        if ref >= 1.0:
+            assert got >= 1.0 - 1e-9  # clear, or within rounding of touching
+        else:
+            assert got == pytest.approx(ref, rel=1e-7, abs=1e-9)
+
+
 def test_rejects_entering_an_envelope() -> None:
     # at cruise speed the weakest coefficients cannot turn in time for a sphere 4 m ahead
     oset = ObstacleSet.from_obstacles([sphere((9.0, 0.0, 10.0), 5.0)])
@@ -298,8 +404,8 @@ def test_far_rows_are_checked_only_outside_the_reach() -> None:
         cost, viol = np.empty(1), np.empty(1)
         _evaluate_batch(START, 0.0, 0.0, GOAL, data, 0, reach, BASE.array,
                         np.array([[1.0, 1.0, 0.0]]), 1.0, R_MAX, Q_MAX, THETA_MAX, -np.inf,
-                        np.inf, 1.0, True, False, np.inf, paths, cost, viol, np.zeros(3),
-                        False)
+                        np.inf, 1.0, True, True, False, np.inf, paths, cost, viol,
+                        np.zeros(3), False)
         np.testing.assert_allclose(paths[0, :, 0], 1.5 * np.arange(11))  # straight through
         return float(viol[0])
 

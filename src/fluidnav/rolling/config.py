@@ -34,12 +34,19 @@ class RollingConfig:
         envelope (at least 3 m once grown by the default 0.5-m radius and 1-m margin), so a
         step cannot jump over one, and the per-step turn limit ``r_max * step_s`` (15 deg) is
         coarse enough to be meaningful for a 1-s Euler step. A smaller step costs
-        proportionally more steps for the same look-ahead. But the envelopes are checked only
-        at the step ends: in dense static clutter (``benchmarks/bench_clutter.py``, 300 scenes
-        of 40-60 m, seed 13) the optimiser chose paths that cut into a planning envelope
-        between its samples, and 6 scenes lost up to 0.46 m of the 1-m margin (all reached);
-        ``step_s=0.5, horizon_steps=20`` kept all but 0.02 m of it, but made the vehicle circle
-        its goal in 1 of 300 random encounters: not the default until that is understood.
+        proportionally more steps for the same look-ahead. In dense static clutter
+        (``benchmarks/bench_clutter.py``'s scenes, 300 of 40-60 m, seed 13) 6 scenes lose up
+        to 0.46 m of the 1-m planning margin (all reached); ``step_s=0.5, horizon_steps=20``
+        kept all but 0.02 m of it, but made the vehicle circle its goal in 1 of 300 random
+        encounters. The gap between the step ends is not the cause: checked all along each
+        step (``swept_check``) 4 still do, the worst by the
+        same 0.46 m. In the worst (scene 30, a
+        rotated cuboid) every candidate's prediction turns faster than the vehicle can where
+        the flow rounds the box's corner, 4 to 8 steps ahead, so for 18 s no candidate is
+        feasible, the least violation wins whatever its path, and the vehicle, lagging behind
+        the flow, flies 0.96 m into the planning envelope. A prediction that turns no faster
+        than the vehicle (tried, not kept) fixed that scene but made it worse elsewhere: 15 of
+        the 300 below 0.97 m and one collision.
     rho0_bounds, sigma0_bounds : (float, float)
         Bounds of the repulsive and tangential coefficients (0 < low <= high).
     theta_bounds : (float, float)
@@ -58,6 +65,13 @@ class RollingConfig:
         Pattern-search iterations after the grid (>= 0).
     prediction : {"cruise", "flow"}
         Fly the flow's direction at the cruise speed (default), or the flow's own velocity.
+    swept_check : bool
+        Check ``Gamma >= 1`` all along each straight predicted step, the obstacles moving over
+        it (:mod:`fluidnav.rolling.segment`: exact, no sampling), instead of at the step ends
+        only (the default). Off by default: in dense static clutter it did not keep the
+        margin the end-only check loses (``benchmarks/bench_clutter.py``, 300 scenes of
+        40-60 m: least envelope clearance 0.54 m with it as without it), whose cause is not
+        the gap between samples (see ``step_s``).
     cull_margin_m : float or None
         Obstacles farther than ``N * step_s * U + cull_margin_m`` over the whole horizon are left
         out of the predicted flow; None keeps all. The default 30 m (45 m in all at 1.5 m/s)
@@ -94,6 +108,7 @@ class RollingConfig:
     smoothness_weight: float = 1.0
     refine_iterations: int = 2
     prediction: Literal["cruise", "flow"] = "cruise"
+    swept_check: bool = False
     cull_margin_m: float | None = 30.0
     regrid_every: int = 5
     prune: bool = True
