@@ -33,6 +33,7 @@ def _lookahead(
     for i in range(d):
         target[i] = position[i]
     h = distance / substeps
+    at_goal = False
     for _ in range(substeps):
         n = 0.0
         to_goal = 0.0
@@ -46,7 +47,17 @@ def _lookahead(
         step = min(h, to_goal)
         for i in range(d):
             target[i] += v[i] / n * step
+        if step >= to_goal:
+            # the target is the goal, where the flow has no direction (0/0 in the attraction:
+            # what ubar returns there is rounding): the path arrives along its last step
+            for i in range(d):
+                direction[i] = v[i] / n
+                target[i] = goal[i]
+            at_goal = True
+            break
         ubar_point_into(target, goal, data, prm, v)
+    if at_goal:
+        return
     n = 0.0
     for i in range(d):
         n += v[i] * v[i]
@@ -77,7 +88,8 @@ def flow_lookahead(
     -------
     flow : (D,) the flow at ``position``
     target : (D,) the point reached (never beyond the goal)
-    direction : (D,) unit direction of the flow at ``target`` (the path there)
+    direction : (D,) unit direction of the flow at ``target`` (the path there); where the
+        target is the goal, the direction of the last step onto it
     """
     d = position.shape[0]
     here, target, direction = np.empty(d), np.empty(d), np.empty(d)
