@@ -201,8 +201,11 @@ class HybridPlanner:
                                            @ self._side) > 0.0:
                 best = e
                 break
-        vel = now.edge_velocities[best] if best is not None else now.chosen_velocity
-        return k, np.asarray(vel, dtype=np.float64)
+        if best is None:
+            return k, np.asarray(now.chosen_velocity, dtype=np.float64)
+        # follow the side as the line of sight turns (a crossing vessel sweeps it round)
+        self._side = self._side_of(now.edge_directions[best], r)
+        return k, np.asarray(now.edge_velocities[best], dtype=np.float64)
 
     def _angles(self, u: np.ndarray) -> tuple[float, float]:
         psi = math.atan2(float(u[1]), float(u[0]))
@@ -285,7 +288,7 @@ class HybridPlanner:
         if gap_w[0] >= need:
             self._aim = None
             return None
-        yaw = ob.heading + np.radians(np.arange(-180.0, 180.0, 10.0))
+        yaw = ob.heading + np.radians(np.arange(-170.0, 171.0, 10.0))
         if self.dims == 3:
             lim = math.degrees(self.vehicle.max_pitch) - 5.0
             pitch = np.radians(np.clip([-20.0, -10.0, 0.0, 10.0, 20.0], -lim, lim))
