@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -40,7 +41,8 @@ def _obstacles(centres: Any, velocities: Any, dim: int = 3, ids: Any = None) -> 
 @pytest.mark.parametrize("name", sorted(CASES["cases"]))
 def test_reference_case_through_assess(name: str) -> None:
     i, e = CASES["cases"][name]["inputs"], CASES["cases"][name]["expected"]
-    cfg = ConeConfig(kappa=0.0, margin_m=1.0, lookahead_s=4.0)  # act whenever on course
+    # act whenever on course; the reference is the paper's rule (the edge of smaller turn)
+    cfg = ConeConfig(kappa=0.0, margin_m=1.0, lookahead_s=4.0, pass_behind=False)
     obs = _obstacles([i["PB"]], [i["VB"]])
     ev = assess(i["PA"], i["VA"], obs, [i["R"] - cfg.margin_m], config=cfg, omega_max=0.2,
                 speed=1.5)
@@ -169,10 +171,38 @@ def test_no_feasible_edge_flees_and_stays_finite() -> None:
 
 def test_assess_in_2d() -> None:
     obs = _obstacles([[20.0, -15.0]], [[0.0, 1.0]], dim=2)
-    ev = assess([0, 0], [1.5, 0], obs, [2.0], config=CFG, omega_max=0.2, speed=1.5)
+    paper = replace(CFG, pass_behind=False)
+    ev = assess([0, 0], [1.5, 0], obs, [2.0], config=paper, omega_max=0.2, speed=1.5)
     expected = CASES["cases"]["crossing"]["expected"]["chosen_velocity"][:2]
     assert ev is not None and ev.edge == 0
     np.testing.assert_allclose(ev.velocity, expected, atol=TOL)
+
+
+def test_a_crossing_vessel_is_passed_behind() -> None:
+    """The reference crossing (a vessel from port crossing at 1 m/s, 2/3 of the vehicle's
+    speed): the paper's rule takes the smaller turn, ahead of its bow (edge 0, 5.3 deg);
+    ``pass_behind`` takes the far edge (14.98 deg), which passes astern of it."""
+    case = CASES["cases"]["crossing"]
+    i, e = case["inputs"], case["expected"]
+    obs = _obstacles([i["PB"][:2]], [i["VB"][:2]], dim=2)
+    ev = assess(i["PA"][:2], i["VA"][:2], obs, [i["R"] - CFG.margin_m], config=CFG,
+                omega_max=0.2, speed=1.5)
+    assert ev is not None and ev.edge == 1
+    np.testing.assert_allclose(ev.velocity, e["edge_velocities"][1][:2], atol=TOL)
+    # at the closest approach along the chosen velocity the vessel has already passed
+    rel = ev.velocity - np.asarray(i["VB"][:2])
+    r = np.asarray(i["PB"][:2], dtype=float) - np.asarray(i["PA"][:2], dtype=float)
+    t_cpa = float(r @ rel) / float(rel @ rel)
+    assert float((rel * t_cpa - r) @ np.asarray(i["VB"][:2])) < 0.0
+    # a slow crosser (below half the speed) and a head-on vessel keep the smaller turn
+    slow = _obstacles([[20.0, -6.5]], [[0.0, 0.5]], dim=2)
+    ev = assess(i["PA"][:2], i["VA"][:2], slow, [i["R"] - CFG.margin_m], config=CFG,
+                omega_max=0.2, speed=1.5)
+    assert ev is not None and ev.edge == 0
+    head_on = _obstacles([[30.0, 0.5]], [[-1.5, 0.0]], dim=2)
+    for cfg in (CFG, replace(CFG, pass_behind=False)):
+        ev = assess([0, 0], [1.5, 0], head_on, [2.0], config=cfg, omega_max=0.2, speed=1.5)
+        assert ev is not None and ev.edge == 0
 
 
 @SETTINGS

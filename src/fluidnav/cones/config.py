@@ -42,6 +42,12 @@ class ConeConfig:
         (``min(edge_turn)``). ``"relative"``: the turn of the relative velocity,
         ``beta - alpha``, as SPEC 6 writes it; exact only for a static obstacle, which the
         cone layer never sees (it underestimates the turn for a head-on moving obstacle).
+    pass_behind : bool
+        Pass behind (astern of) an obstacle that crosses the line of sight at
+        :data:`~fluidnav.cones.evasion.CROSSING` times the vehicle's speed or more, when that
+        edge is feasible, instead of taking the edge of smaller turn (False: the paper's rule
+        for every obstacle). Passing ahead of a vessel nearly as fast as the vehicle means
+        racing it along its bow at the margin.
     """
 
     enabled: bool = True
@@ -52,6 +58,7 @@ class ConeConfig:
     static_horizon_s: float = 8.0
     gap_m: float = 1.0
     turn_measure: TurnMeasure = "edge"
+    pass_behind: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.kappa) and self.kappa >= 0.0):

@@ -15,7 +15,14 @@ from .cone import _Cones, _cones, _norm, _positive, _threats, _vector
 from .config import ConeConfig
 from .kernel import any_maybe_on_course
 
-__all__ = ["Evasion", "assess"]
+__all__ = ["Evasion", "assess", "CROSSING"]
+
+CROSSING = 0.5
+"""A moving obstacle whose velocity ACROSS the line of sight is at least this fraction of the
+vehicle's speed is *crossing*: the evasion passes behind it (its stern side) when that edge is
+feasible, whatever the turn. Passing ahead of a vessel that crosses at nearly the vehicle's own
+speed means racing it: the vehicle ends up running alongside at the cone's margin, its bow
+closing (standard suite: ``late-fast-3d-0070``, 18 s abreast at 4 m)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,7 +78,9 @@ def assess(
     test is :func:`is_threat` with ``config.kappa`` and ``config.turn_measure``.
 
     Threats are sorted by time to first contact (ties by row). For the most urgent one the
-    edge of smaller turn is chosen, unless its velocity makes another moving obstacle a threat
+    edge of smaller turn is chosen (for an obstacle crossing at :data:`CROSSING` times the
+    speed or more, the edge that passes behind it, unless ``config.pass_behind`` is False),
+    unless its velocity makes another moving obstacle a threat
     (it enters that obstacle's cone, with the same timing rule); then the other edge; if both
     do, the one of least total intrusion ``sum(beta - alpha)``. With no feasible edge the
     vehicle flees (``-|V_A| r^``).
@@ -196,6 +205,9 @@ def _evasive_velocity(
     if feas.any():
         edges_idx = [int(e) for e in np.argsort(np.where(feas, c.turn[i], math.inf), kind="stable")
                      if feas[e]]
+        if config.pass_behind:
+            edges_idx = _behind_first(edges_idx, c.edges[i], pb[i] - pa, vb[i],
+                                      float(_norm(vd)))
         cands = c.edge_vel[i, edges_idx]
     else:
         edges_idx = []
@@ -209,3 +221,26 @@ def _evasive_velocity(
     v_new = cands[best].copy()
     edge = edges_idx[best] if edges_idx else None
     return v_new, edge, float(intrusion[best])
+
+
+def _behind_first(edges_idx: list[int], edges: FloatArray, r: FloatArray, vb: FloatArray,
+                  speed: float) -> list[int]:
+    """``edges_idx`` with the edge that passes behind a crossing obstacle first.
+
+    ``edges`` (2, D) are the cone's edges (relative directions), ``r`` the line of sight and
+    ``vb`` the obstacle's velocity. Along edge ``c`` the vehicle passes the obstacle at the
+    offset ``m = (r . c) c - r`` (from the obstacle to the vehicle at the closest approach);
+    it passes behind where ``m . vb < 0``. Unchanged unless the obstacle crosses the line of
+    sight at ``CROSSING * speed`` or more and exactly one of the edges passes behind.
+    """
+    d = float(_norm(r))
+    if len(edges_idx) < 2 or d <= 0.0:
+        return edges_idx
+    r_hat = r / d
+    across = vb - float(vb @ r_hat) * r_hat
+    if float(_norm(across)) < CROSSING * speed:
+        return edges_idx
+    behind = [float((float(r @ edges[e]) * edges[e] - r) @ vb) < 0.0 for e in edges_idx]
+    if sum(behind) != 1:
+        return edges_idx
+    return sorted(edges_idx, key=lambda e: not behind[edges_idx.index(e)])

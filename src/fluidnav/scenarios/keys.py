@@ -263,6 +263,9 @@ KEYS: dict[type, dict[str, FileKey]] = {
                                 "the turn of the own velocity onto the nearest feasible cone "
                                 "edge, 'relative' the turn of the relative velocity (beta - "
                                 "alpha)."),
+        "pass_behind": FileKey("pass_behind", "Pass behind an obstacle that crosses the line "
+                               "of sight at half the vehicle's speed or more (false: the edge "
+                               "of smaller turn, as in the paper)."),
     },
     TrackerConfig: {
         "name": FileKey("name", "Tracker: 'rate' (proportional rate law) or 'mpc' (model "
