@@ -36,13 +36,30 @@ GRIDS: dict[str, dict[str, list[Any]]] = {
 }
 """Planner -> option -> the values tried (every combination)."""
 
+REFINE: dict[str, list[dict[str, Any]]] = {
+    "apf": [{"k_rep": 100.0, "influence_m": 10.0, "predict_s": 3.0},
+            {"k_rep": 30.0, "influence_m": 15.0, "predict_s": 3.0},
+            {"k_rep": 100.0, "influence_m": 15.0, "predict_s": 3.0},
+            {"k_rep": 30.0, "influence_m": 10.0, "predict_s": 6.0},
+            {"k_rep": 100.0, "influence_m": 15.0, "predict_s": 6.0}],
+    "modulation": [{"rho": 8.0, "tail_effect": False}, {"rho": 16.0, "tail_effect": False}],
+    "orca": [{"time_horizon_s": 40.0, "radius_pad_m": 1.5},
+             {"time_horizon_s": 20.0, "radius_pad_m": 3.0},
+             {"time_horizon_s": 40.0, "radius_pad_m": 3.0}],
+}
+"""A second round beyond the edge of the grid, where its best setting lay on it (apf: the
+largest gain, influence and prediction; modulation: the largest rho; orca: the longest
+horizon and the largest pad)."""
+
 
 def settings(planner: str) -> list[PlannerSpec]:
-    """Every combination of a planner's grid."""
+    """Every combination of a planner's grid, then its second round (``REFINE``)."""
     grid = GRIDS[planner]
     keys = list(grid)
     return [PlannerSpec(planner, tuple(zip(keys, values, strict=True)))
-            for values in itertools.product(*(grid[k] for k in keys))]
+            for values in itertools.product(*(grid[k] for k in keys))] + [
+        PlannerSpec(planner, tuple((k, extra[k]) for k in keys))
+        for extra in REFINE.get(planner, [])]
 
 
 def main() -> None:

@@ -40,12 +40,12 @@ class APFOptions:
 
     k_att: float = field(default=1.0, metadata={"doc": "Attractive gain (weight of the unit "
                                                 "goal direction).", "gt": 0})
-    k_rep: float = field(default=8.0, metadata={"doc": "Repulsive gain, m.", "ge": 0})
-    influence_m: float = field(default=8.0, metadata={
+    k_rep: float = field(default=100.0, metadata={"doc": "Repulsive gain, m.", "ge": 0})
+    influence_m: float = field(default=15.0, metadata={
         "doc": "Influence distance rho_0 of an envelope, m.", "gt": 0})
     min_distance_m: float = field(default=0.2, metadata={
         "doc": "Least distance used in the repulsion (caps it), m.", "gt": 0})
-    predict_s: float = field(default=0.0, metadata={
+    predict_s: float = field(default=6.0, metadata={
         "doc": "A moving obstacle repels from where it will be this far ahead, s.", "ge": 0})
 
 

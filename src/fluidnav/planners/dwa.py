@@ -48,7 +48,7 @@ class DWAOptions:
         "doc": "Pitch-rate commands in the window (3-D).", "ge": 1, "le": 51})
     w_heading: float = field(default=1.0, metadata={"doc": "Weight of the heading term.",
                                                     "ge": 0})
-    w_clearance: float = field(default=1.0, metadata={"doc": "Weight of the clearance term.",
+    w_clearance: float = field(default=2.0, metadata={"doc": "Weight of the clearance term.",
                                                       "ge": 0})
     w_progress: float = field(default=1.0, metadata={"doc": "Weight of the progress term.",
                                                      "ge": 0})

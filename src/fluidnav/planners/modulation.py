@@ -44,7 +44,7 @@ __all__ = ["ModulationOptions", "ModulationPlanner"]
 class ModulationOptions:
     """The modulation's keys under ``planner.options`` (tuned: ``benchmarks/tune.py``)."""
 
-    rho: float = field(default=1.0, metadata={
+    rho: float = field(default=8.0, metadata={
         "doc": "Reactivity: the modulation fades as Gamma^(-1/rho).", "gt": 0})
     tail_effect: bool = field(default=False, metadata={
         "doc": "Also modulate behind an obstacle (the flow moving away from it)."})

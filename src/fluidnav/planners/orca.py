@@ -40,13 +40,13 @@ EXTRA = "baselines"
 class ORCAOptions:
     """ORCA's keys under ``planner.options`` (tuned: ``benchmarks/tune.py``)."""
 
-    time_horizon_s: float = field(default=10.0, metadata={
+    time_horizon_s: float = field(default=20.0, metadata={
         "doc": "ORCA's time horizon for the other agents, s.", "gt": 0})
     neighbor_dist_m: float = field(default=60.0, metadata={
         "doc": "Agents farther than this are ignored, m.", "gt": 0})
     max_neighbors: int = field(default=20, metadata={"doc": "Most agents considered.", "ge": 1,
                                                      "le": 1000})
-    radius_pad_m: float = field(default=0.0, metadata={
+    radius_pad_m: float = field(default=3.0, metadata={
         "doc": "Added to the vehicle's agent radius (beyond the planning envelopes), m.",
         "ge": 0})
     step_s: float = field(default=0.5, metadata={"doc": "ORCA's time step, s.", "gt": 0})

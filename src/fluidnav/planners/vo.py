@@ -42,7 +42,7 @@ class VOOptions:
     horizon_s: float = field(default=12.0, metadata={
         "doc": "Truncation of the velocity obstacles: contacts later than this are ignored, s.",
         "gt": 0})
-    window_s: float = field(default=3.0, metadata={
+    window_s: float = field(default=8.0, metadata={
         "doc": "The heading (and pitch) grid spans what the vehicle can turn in this time, s.",
         "gt": 0})
     headings: int = field(default=25, metadata={"doc": "Headings in the grid.", "ge": 3,
