@@ -244,6 +244,7 @@ class ObstacleTracker:
         self._alloc(capacity)
         self.t = 0.0
         self.next_id = 0
+        self._views: dict[float, tuple[View, FloatArray]] = {}
 
     def _alloc(self, cap: int) -> None:
         d = self.dims
@@ -294,6 +295,7 @@ class ObstacleTracker:
         self._alloc(self.capacity)
         self.t = 0.0
         self.next_id = 0
+        self._views.clear()
 
     def predict(self, t: float) -> None:
         """Every track's filters moved forward to ``t``."""
@@ -413,6 +415,7 @@ class ObstacleTracker:
             self.wide[k] = half[k] >= WIDE * np.linalg.norm(z[k] - view.origin)
             self._free_space(t, k, points[order[bounds[k]:bounds[k + 1]]], view,
                              beam_all, bool(self.wide[k]))
+        self._keep_view(t, view, beam_all)
         self._classify()
         touched = np.zeros(cap, dtype=bool)
         shadow = np.where(self.moving, 0.0, np.minimum(half, cfg.shadow_m))
@@ -474,30 +477,54 @@ class ObstacleTracker:
 
     def _free_space(self, t: float, k: int, pts: FloatArray, view: View,
                     beam_min: FloatArray, wide: bool) -> None:
-        """Once a window: the beams towards track ``k``'s returns of the last window (see
-        :func:`~fluidnav.sensing.measure.free_space`) add to its evidence of motion, and
-        these returns are kept for the next window. Only a ``wide`` object (in view, half as
-        wide as it is far) gets evidence of rest: its centroid wanders as the vehicle passes."""
+        """Once a window: track ``k``'s motion tested both ways against the last window (see
+        :func:`~fluidnav.sensing.measure.free_space`), and these returns kept for the next.
+
+        Vacated: the beams of this ping towards the track's returns of the last window find
+        that space free now. Appeared: the beams of the last window's ping towards this
+        ping's returns had found that space free then. An object at rest does neither; one
+        moving along its own length, seen from the side, leaves little free space behind it
+        but fills as much in front, and one coming at the sonar leaves none behind it but
+        fills what was free. Only a ``wide`` object (in view, half as wide as it is far) gets
+        evidence of rest: its centroid wanders as the vehicle passes."""
         cfg = self.config
         due = self.model_n[k] == 0 or t - self.model_t[k] >= cfg.motion_window_s - 1e-9
         if not due:
             return
+        sub = pts[np.linspace(0, len(pts) - 1, min(len(pts), MODEL_POINTS)).astype(np.int64)]
         if self.model_n[k]:
             checked, conf, vac = free_space(
                 self.model[k, : self.model_n[k]], view.origin, view.rotation, view.half_h,
                 view.half_v, view.r_max, view.az_step, view.el_step, view.n_az, view.n_el,
                 beam_min)
-            self.vacated[k] = checked >= 8 and vac >= max(3, 0.15 * checked)
+            moved = checked >= 8 and vac >= max(3, 0.15 * checked)
+            still = checked >= 8 and vac <= 0.05 * checked and conf >= 0.5 * checked
+            then = self._views.get(float(self.model_t[k]))
+            if then is not None:
+                old, old_beams = then
+                checked2, conf2, app = free_space(
+                    sub, old.origin, old.rotation, old.half_h, old.half_v, old.r_max,
+                    old.az_step, old.el_step, old.n_az, old.n_el, old_beams)
+                moved |= checked2 >= 8 and app >= max(3, 0.15 * checked2)
+                still &= checked2 < 8 or (app <= 0.05 * checked2 and conf2 >= 0.5 * checked2)
+                checked = max(checked, checked2)
+            self.vacated[k] = moved
             self.testable[k] |= checked >= 8
-            if checked >= 8:
-                if self.vacated[k]:
-                    self.logodds[k] = min(LOGODDS_MAX, self.logodds[k] + FREE_SPACE_MOVING)
-                elif wide and vac <= 0.05 * checked and conf >= 0.5 * checked:
-                    self.logodds[k] = max(-LOGODDS_MAX, self.logodds[k] - FREE_SPACE_RESTING)
-        sub = pts[np.linspace(0, len(pts) - 1, min(len(pts), MODEL_POINTS)).astype(np.int64)]
+            if moved:
+                self.logodds[k] = min(LOGODDS_MAX, self.logodds[k] + FREE_SPACE_MOVING)
+            elif wide and still:
+                self.logodds[k] = max(-LOGODDS_MAX, self.logodds[k] - FREE_SPACE_RESTING)
         self.model[k, : len(sub)] = sub
         self.model_n[k] = len(sub)
         self.model_t[k] = t
+
+    def _keep_view(self, t: float, view: View, beams: FloatArray) -> None:
+        """This ping's view and the nearest return of each beam, while a track's free-space
+        test of the next window needs them."""
+        self._views[float(t)] = (view, beams)
+        need = set(self.model_t[self.alive & (self.model_n > 0)].tolist())
+        for key in [key for key in self._views if key not in need]:
+            del self._views[key]
 
     def _classify(self) -> None:
         """Moving or at rest, with hysteresis; a track that starts to move gets a new sphere."""
