@@ -405,9 +405,15 @@ class ObstacleTracker:
         self.hits[seen] += 1
         self.misses[seen] = 0
         self.last_hit[seen] = t
-        upd = np.flatnonzero(seen & ~is_new & (cut == 0))
-        update_many(self.X, self.P, self.XS, self.PS, self.logodds, self.nis, upd, z, var,
-                    np.ones(cap, dtype=np.bool_), d, LOGODDS_MAX, LOGODDS_STEP)
+        # a moving object the view cuts is still measured, loosely (its centroid is off by up
+        # to the returns' spread): not measured, its estimate would run on a stale velocity
+        # while its returns keep it alive, and its sphere grow to hold them far from it
+        loose = seen & ~is_new & (cut != 0) & self.moving
+        var_u = var.copy()
+        var_u[loose] += (spread[loose] ** 2)[:, None]
+        upd = np.flatnonzero(seen & ~is_new & ((cut == 0) | loose))
+        update_many(self.X, self.P, self.XS, self.PS, self.logodds, self.nis, upd, z, var_u,
+                    cut == 0, d, LOGODDS_MAX, LOGODDS_STEP)
         caps = self._speed_var()
         for kk in np.flatnonzero(seen):
             k = int(kk)
