@@ -294,13 +294,17 @@ def unsupported(points: FloatArray, slot: np.ndarray, check: np.ndarray, origin:
 def grow_envelopes(points: FloatArray, slot: np.ndarray, alive: np.ndarray,
                    moving: np.ndarray, X: FloatArray, yaw: FloatArray, lo: FloatArray,
                    hi: FloatArray, rho: FloatArray, origin: FloatArray, shadow: FloatArray,
-                   touch_m: float, touched: np.ndarray) -> None:  # pragma: no cover
+                   s_lo: FloatArray, s_hi: FloatArray, touch_m: float,
+                   touched: np.ndarray) -> None:  # pragma: no cover
     """Grow each resting track's box (a moving one's sphere) by its returns, in place; mark
     ``touched[k]`` where any return lies within ``touch_m`` of track ``k``'s envelope.
 
-    The box also takes each return's shadow: the point ``shadow[k]`` further along the line
-    of sight (what lies behind the surface seen is taken to be solid that far: a round
-    object is as deep as it is wide)."""
+    The shadow box ``s_lo, s_hi`` (same frame) takes each return's shadow: the point
+    ``shadow[k]`` further along the line of sight (what lies behind the surface seen is
+    taken to be solid that far: a round object is as deep as it is wide). The caller empties
+    it for a track seen anew: what lies behind the surface seen from one place, not the
+    union of what lay behind it seen from every place the vehicle passed (the shadows of a
+    pillar's edges seen from either side reach out beyond it on both)."""
     n, d = points.shape
     n_t = alive.shape[0]
     cs = np.empty(n_t)
@@ -333,8 +337,8 @@ def grow_envelopes(points: FloatArray, slot: np.ndarray, alive: np.ndarray,
                 for j in range(2, d):
                     loc[j] = sh[j]
                 for j in range(d):
-                    lo[k, j] = min(lo[k, j], loc[j])
-                    hi[k, j] = max(hi[k, j], loc[j])
+                    s_lo[k, j] = min(s_lo[k, j], loc[j])
+                    s_hi[k, j] = max(s_hi[k, j], loc[j])
         if k >= 0 and moving[k]:
             s = 0.0
             for j in range(d):

@@ -131,6 +131,13 @@ FREE_SPACE_MOVING = 3.0
 """What one window's free-space test adds to a track's log-likelihood ratio when it finds
 the space the track's returns were in free now."""
 
+FREE_SPACE_LEAST = 4
+"""Least number of changed points (vacated plus appeared) of a window's free-space test that
+says a track moves (and 15 % of the points checked): a pillar's edge returns, their beams
+passing by it, give a few by chance (one window in a hundred, on the built-ins and the
+encounters that collided under the sonar, against one in fifty with three points
+of the vacated test alone; a mover not yet classified, one in nine against one in eighteen)."""
+
 FREE_SPACE_RESTING = 1.0
 """What it takes from it when it finds the surface still there (weaker: an object moving
 along its own length, seen from the side, leaves little free space behind)."""
@@ -233,6 +240,7 @@ class ObstacleTracker:
     XS, PS : the model at rest: position and covariance
     logodds : (capacity,) log-likelihood ratio of the two models, bounded
     yaw, lo, hi : the box of each track (frame turned by ``yaw``; corners ``lo``, ``hi``)
+    s_lo, s_hi : the shadow box of a resting track's latest ping (same frame; :meth:`boxes`)
     rho : the radius about ``X[:, :D]`` of every return of a moving track
     vacated : (capacity,) bool, the last free-space test found the track's space free
     testable : (capacity,) bool, a free-space test has had enough returns in view to decide
@@ -268,6 +276,8 @@ class ObstacleTracker:
         self.yaw = np.zeros(cap)
         self.lo = np.zeros((cap, d))
         self.hi = np.zeros((cap, d))
+        self.s_lo = np.full((cap, d), math.inf)
+        self.s_hi = np.full((cap, d), -math.inf)
         self.rho = np.zeros(cap)
         self.depth = np.zeros(cap)
         self.model = np.zeros((cap, MODEL_POINTS, d))
@@ -278,7 +288,7 @@ class ObstacleTracker:
         old = {name: getattr(self, name) for name in (
             "alive", "confirmed", "moving", "tid", "hits", "age", "misses", "last_hit", "X", "P",
             "XS", "PS", "logodds", "nis", "wide", "vacated",
-            "testable", "yaw", "lo", "hi", "rho", "depth",
+            "testable", "yaw", "lo", "hi", "s_lo", "s_hi", "rho", "depth",
             "model", "model_n", "model_t")}
         n = len(self.alive)
         self._alloc(2 * n)
@@ -346,6 +356,7 @@ class ObstacleTracker:
         self.PS[k] = np.diag(pvar)
         self.yaw[k] = principal_yaw(pts)
         self.lo[k], self.hi[k] = box_of(pts, float(self.yaw[k]))
+        self.s_lo[k], self.s_hi[k] = math.inf, -math.inf
         self.rho[k] = 0.0
         self.depth[k] = 0.0
 
@@ -428,8 +439,11 @@ class ObstacleTracker:
         fresh = seen & self.moving
         prev_rho = self.rho[fresh].copy()
         self.rho[fresh] = 0.0
+        anew = seen & ~self.moving  # the shadow of what is seen now, from here
+        self.s_lo[anew], self.s_hi[anew] = math.inf, -math.inf
         grow_envelopes(points, slot, self.alive, self.moving, self.X, self.yaw, self.lo,
-                       self.hi, self.rho, view.origin, shadow, 0.5, touched)
+                       self.hi, self.rho, view.origin, shadow, self.s_lo, self.s_hi, 0.5,
+                       touched)
         self.rho[fresh] = np.maximum(self.rho[fresh], RHO_KEEP * prev_rho)
         if d == 3 and cfg.cut_extension_m > 0:
             ext = np.flatnonzero(seen & tall)
@@ -503,22 +517,22 @@ class ObstacleTracker:
                 self.model[k, : self.model_n[k]], view.origin, view.rotation, view.half_h,
                 view.half_v, view.r_max, view.az_step, view.el_step, view.n_az, view.n_el,
                 beam_min)
-            moved = checked >= 8 and vac >= max(3, 0.15 * checked)
-            still = checked >= 8 and vac <= 0.05 * checked and conf >= 0.5 * checked
+            if checked < 8:
+                checked = conf = vac = 0
             then = self._views.get(float(self.model_t[k]))
-            if then is not None:
+            if then is not None:  # the same test of this ping's returns against that ping
                 old, old_beams = then
-                checked2, conf2, app = free_space(
+                c2, f2, v2 = free_space(
                     sub, old.origin, old.rotation, old.half_h, old.half_v, old.r_max,
                     old.az_step, old.el_step, old.n_az, old.n_el, old_beams)
-                moved |= checked2 >= 8 and app >= max(3, 0.15 * checked2)
-                still &= checked2 < 8 or (app <= 0.05 * checked2 and conf2 >= 0.5 * checked2)
-                checked = max(checked, checked2)
+                if c2 >= 8:  # the two ways pooled: a mover shows one at each end
+                    checked, conf, vac = checked + c2, conf + f2, vac + v2
+            moved = checked >= 8 and vac >= max(FREE_SPACE_LEAST, 0.15 * checked)
             self.vacated[k] = moved
             self.testable[k] |= checked >= 8
             if moved:
                 self.logodds[k] = min(LOGODDS_MAX, self.logodds[k] + FREE_SPACE_MOVING)
-            elif wide and still:
+            elif wide and checked >= 8 and vac <= 0.05 * checked and conf >= 0.5 * checked:
                 self.logodds[k] = max(-LOGODDS_MAX, self.logodds[k] - FREE_SPACE_RESTING)
         self.model[k, : len(sub)] = sub
         self.model_n[k] = len(sub)
@@ -552,6 +566,7 @@ class ObstacleTracker:
             mid = np.array([c * x + sn * y, -sn * x + c * y, *self.X[k, 2:d]])
             r = self.rho[k] + self.depth[k]
             self.lo[k], self.hi[k] = mid - r, mid + r
+            self.s_lo[k], self.s_hi[k] = math.inf, -math.inf
         fast = speed > cfg.max_speed_mps
         self.X[fast, d:] *= (cfg.max_speed_mps / speed[fast])[:, None]
 
@@ -571,13 +586,18 @@ class ObstacleTracker:
         self.alive[dead] = False
         self.confirmed[dead] = False
 
+    def boxes(self) -> tuple[FloatArray, FloatArray]:
+        """Each track's box as reported (corners ``lo``, ``hi`` in its frame): what was seen
+        of the object and, behind it, the shadow of its latest ping."""
+        return np.minimum(self.lo, self.s_lo), np.maximum(self.hi, self.s_hi)
+
     def margins(self, ks: np.ndarray) -> FloatArray:
         """The planning margin of tracks ``ks`` (0 for one at rest), m."""
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
         cfg = self.config
         _report_rows(np.asarray(ks, dtype=np.int64), self.moving, self.X, self.P, self.yaw,
-                     self.lo, self.hi, self.rho, self.depth, 0.0, 0.0, cfg.margin_sigmas,
+                     *self.boxes(), self.rho, self.depth, 0.0, 0.0, cfg.margin_sigmas,
                      cfg.margin_time_s, cfg.max_margin_m, self.dims, rows, margin)
         return margin
 
@@ -590,7 +610,7 @@ class ObstacleTracker:
         ks = np.flatnonzero(self.alive & self.confirmed)
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
-        _report_rows(ks, self.moving, self.X, self.P, self.yaw, self.lo, self.hi, self.rho,
+        _report_rows(ks, self.moving, self.X, self.P, self.yaw, *self.boxes(), self.rho,
                      self.depth, t - self.t, grow, cfg.margin_sigmas, cfg.margin_time_s,
                      cfg.max_margin_m, d, rows, margin)
         if len(ks):
