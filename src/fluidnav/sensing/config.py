@@ -43,7 +43,8 @@ class PerceptionConfig:
         "this distance of, m.", ge=0, le=100))
     shadow_m: float = field(default=8.0, metadata=_key(
         "What lies behind the surface seen of an object at rest is taken to be solid as far "
-        "as half its visible width, at most this, m.", ge=0, le=1e3))
+        "as a round object of its visible width would reach (its chord there), at most "
+        "this, m.", ge=0, le=1e3))
     cut_extension_m: float = field(default=10.0, metadata=_key(
         "An object at rest whose returns fill the fan from its top row to its bottom row may "
         "be taller than the fan shows: its box is extended this much above and below what "

@@ -294,17 +294,19 @@ def unsupported(points: FloatArray, slot: np.ndarray, check: np.ndarray, origin:
 def grow_envelopes(points: FloatArray, slot: np.ndarray, alive: np.ndarray,
                    moving: np.ndarray, X: FloatArray, yaw: FloatArray, lo: FloatArray,
                    hi: FloatArray, rho: FloatArray, origin: FloatArray, shadow: FloatArray,
-                   s_lo: FloatArray, s_hi: FloatArray, touch_m: float,
+                   z: FloatArray, touch_m: float,
                    touched: np.ndarray) -> None:  # pragma: no cover
     """Grow each resting track's box (a moving one's sphere) by its returns, in place; mark
     ``touched[k]`` where any return lies within ``touch_m`` of track ``k``'s envelope.
 
-    The shadow box ``s_lo, s_hi`` (same frame) takes each return's shadow: the point
-    ``shadow[k]`` further along the line of sight (what lies behind the surface seen is
-    taken to be solid that far: a round object is as deep as it is wide). The caller empties
-    it for a track seen anew: what lies behind the surface seen from one place, not the
-    union of what lay behind it seen from every place the vehicle passed (the shadows of a
-    pillar's edges seen from either side reach out beyond it on both)."""
+    The box also takes each return's shadow: the point further along the line of sight
+    where a round object would end (what lies behind the surface seen is taken to be solid:
+    a round object is as deep as it is wide). Of returns spread ``2 h`` across the line of
+    sight about ``z[k]``, the one at ``u`` from their middle is given the chord
+    ``2 sqrt(h^2 - u^2)``, at most ``shadow[k]``: the far side of a pillar behind its
+    middle, nothing behind its edges (a shadow as deep there would reach out beyond the
+    pillar, and the union of those seen from everywhere the vehicle passed, close the gaps
+    between pillars)."""
     n, d = points.shape
     n_t = alive.shape[0]
     cs = np.empty(n_t)
@@ -312,6 +314,22 @@ def grow_envelopes(points: FloatArray, slot: np.ndarray, alive: np.ndarray,
     for k in range(n_t):
         cs[k] = math.cos(yaw[k])
         sn[k] = math.sin(yaw[k])
+    # each resting track's returns across the line of sight to their centroid: their middle
+    lx = np.zeros(n_t)
+    ly = np.zeros(n_t)
+    wmin = np.full(n_t, math.inf)
+    wmax = np.full(n_t, -math.inf)
+    for k in range(n_t):
+        dx, dy = z[k, 0] - origin[0], z[k, 1] - origin[1]
+        h = math.hypot(dx, dy)
+        if h > 0.0:
+            lx[k], ly[k] = dx / h, dy / h
+    for i in range(n):
+        k = slot[i]
+        if k >= 0 and shadow[k] > 0.0:
+            w = -ly[k] * points[i, 0] + lx[k] * points[i, 1]
+            wmin[k] = min(wmin[k], w)
+            wmax[k] = max(wmax[k], w)
     loc = np.empty(d)
     sh = np.empty(d)
     for i in range(n):
@@ -325,11 +343,14 @@ def grow_envelopes(points: FloatArray, slot: np.ndarray, alive: np.ndarray,
             for j in range(d):
                 lo[k, j] = min(lo[k, j], loc[j])
                 hi[k, j] = max(hi[k, j], loc[j])
-            if shadow[k] > 0.0:
+            h2 = (0.5 * (wmax[k] - wmin[k])) ** 2
+            u = -ly[k] * p[0] + lx[k] * p[1] - 0.5 * (wmax[k] + wmin[k])
+            depth = min(shadow[k], 2.0 * math.sqrt(max(h2 - u * u, 0.0)))
+            if depth > 0.0:
                 r = 0.0
                 for j in range(d):
                     r += (p[j] - origin[j]) ** 2
-                f = shadow[k] / max(math.sqrt(r), 1e-9)
+                f = depth / max(math.sqrt(r), 1e-9)
                 for j in range(d):
                     sh[j] = p[j] + f * (p[j] - origin[j])
                 loc[0] = cs[k] * sh[0] + sn[k] * sh[1]
@@ -337,8 +358,8 @@ def grow_envelopes(points: FloatArray, slot: np.ndarray, alive: np.ndarray,
                 for j in range(2, d):
                     loc[j] = sh[j]
                 for j in range(d):
-                    s_lo[k, j] = min(s_lo[k, j], loc[j])
-                    s_hi[k, j] = max(s_hi[k, j], loc[j])
+                    lo[k, j] = min(lo[k, j], loc[j])
+                    hi[k, j] = max(hi[k, j], loc[j])
         if k >= 0 and moving[k]:
             s = 0.0
             for j in range(d):

@@ -240,7 +240,6 @@ class ObstacleTracker:
     XS, PS : the model at rest: position and covariance
     logodds : (capacity,) log-likelihood ratio of the two models, bounded
     yaw, lo, hi : the box of each track (frame turned by ``yaw``; corners ``lo``, ``hi``)
-    s_lo, s_hi : the shadow box of a resting track's latest ping (same frame; :meth:`boxes`)
     rho : the radius about ``X[:, :D]`` of every return of a moving track
     vacated : (capacity,) bool, the last free-space test found the track's space free
     testable : (capacity,) bool, a free-space test has had enough returns in view to decide
@@ -276,8 +275,6 @@ class ObstacleTracker:
         self.yaw = np.zeros(cap)
         self.lo = np.zeros((cap, d))
         self.hi = np.zeros((cap, d))
-        self.s_lo = np.full((cap, d), math.inf)
-        self.s_hi = np.full((cap, d), -math.inf)
         self.rho = np.zeros(cap)
         self.depth = np.zeros(cap)
         self.model = np.zeros((cap, MODEL_POINTS, d))
@@ -288,7 +285,7 @@ class ObstacleTracker:
         old = {name: getattr(self, name) for name in (
             "alive", "confirmed", "moving", "tid", "hits", "age", "misses", "last_hit", "X", "P",
             "XS", "PS", "logodds", "nis", "wide", "vacated",
-            "testable", "yaw", "lo", "hi", "s_lo", "s_hi", "rho", "depth",
+            "testable", "yaw", "lo", "hi", "rho", "depth",
             "model", "model_n", "model_t")}
         n = len(self.alive)
         self._alloc(2 * n)
@@ -356,7 +353,6 @@ class ObstacleTracker:
         self.PS[k] = np.diag(pvar)
         self.yaw[k] = principal_yaw(pts)
         self.lo[k], self.hi[k] = box_of(pts, float(self.yaw[k]))
-        self.s_lo[k], self.s_hi[k] = math.inf, -math.inf
         self.rho[k] = 0.0
         self.depth[k] = 0.0
 
@@ -435,15 +431,12 @@ class ObstacleTracker:
         self._keep_view(t, view, beam_all)
         self._classify()
         touched = np.zeros(cap, dtype=bool)
-        shadow = np.where(self.moving, 0.0, np.minimum(half, cfg.shadow_m))
+        shadow = np.where(self.moving, 0.0, cfg.shadow_m)
         fresh = seen & self.moving
         prev_rho = self.rho[fresh].copy()
         self.rho[fresh] = 0.0
-        anew = seen & ~self.moving  # the shadow of what is seen now, from here
-        self.s_lo[anew], self.s_hi[anew] = math.inf, -math.inf
         grow_envelopes(points, slot, self.alive, self.moving, self.X, self.yaw, self.lo,
-                       self.hi, self.rho, view.origin, shadow, self.s_lo, self.s_hi, 0.5,
-                       touched)
+                       self.hi, self.rho, view.origin, shadow, z, 0.5, touched)
         self.rho[fresh] = np.maximum(self.rho[fresh], RHO_KEEP * prev_rho)
         if d == 3 and cfg.cut_extension_m > 0:
             ext = np.flatnonzero(seen & tall)
@@ -566,7 +559,6 @@ class ObstacleTracker:
             mid = np.array([c * x + sn * y, -sn * x + c * y, *self.X[k, 2:d]])
             r = self.rho[k] + self.depth[k]
             self.lo[k], self.hi[k] = mid - r, mid + r
-            self.s_lo[k], self.s_hi[k] = math.inf, -math.inf
         fast = speed > cfg.max_speed_mps
         self.X[fast, d:] *= (cfg.max_speed_mps / speed[fast])[:, None]
 
@@ -586,18 +578,13 @@ class ObstacleTracker:
         self.alive[dead] = False
         self.confirmed[dead] = False
 
-    def boxes(self) -> tuple[FloatArray, FloatArray]:
-        """Each track's box as reported (corners ``lo``, ``hi`` in its frame): what was seen
-        of the object and, behind it, the shadow of its latest ping."""
-        return np.minimum(self.lo, self.s_lo), np.maximum(self.hi, self.s_hi)
-
     def margins(self, ks: np.ndarray) -> FloatArray:
         """The planning margin of tracks ``ks`` (0 for one at rest), m."""
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
         cfg = self.config
         _report_rows(np.asarray(ks, dtype=np.int64), self.moving, self.X, self.P, self.yaw,
-                     *self.boxes(), self.rho, self.depth, 0.0, 0.0, cfg.margin_sigmas,
+                     self.lo, self.hi, self.rho, self.depth, 0.0, 0.0, cfg.margin_sigmas,
                      cfg.margin_time_s, cfg.max_margin_m, self.dims, rows, margin)
         return margin
 
@@ -610,7 +597,7 @@ class ObstacleTracker:
         ks = np.flatnonzero(self.alive & self.confirmed)
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
-        _report_rows(ks, self.moving, self.X, self.P, self.yaw, *self.boxes(), self.rho,
+        _report_rows(ks, self.moving, self.X, self.P, self.yaw, self.lo, self.hi, self.rho,
                      self.depth, t - self.t, grow, cfg.margin_sigmas, cfg.margin_time_s,
                      cfg.max_margin_m, d, rows, margin)
         if len(ks):
