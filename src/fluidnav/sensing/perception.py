@@ -140,8 +140,10 @@ class SonarSensor:
             if real.any():
                 true = world.true_set(truth[real], t)
                 tp[real], tv[real] = true.centers, true.velocities
+            half, yaw = tr.fitted(ks)
             self.builder.add_tracks(t, tr.tid[ks].copy(), moving, pos, vel, sp, sv,
-                                    tr.margins(ks), truth, tp, tv)
+                                    tr.margins(ks), truth, tp, tv, half, yaw,
+                                    tr.last_hit[ks] == t)
         if self.builder.wants_returns(t):
             self.builder.add_returns(t, ping.world[keep], ping.obstacle[keep])
 

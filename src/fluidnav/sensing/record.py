@@ -44,12 +44,20 @@ MAX_RETURNS_PER_PING = 500
 TRACK_COLUMNS = (
     "t_s", "track", "state", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps",
     "sigma_position_m", "sigma_velocity_mps", "margin_m", "obstacle", "true_x_m", "true_y_m",
-    "true_z_m", "true_vx_mps", "true_vy_mps", "true_vz_mps",
+    "true_z_m", "true_vx_mps", "true_vy_mps", "true_vz_mps", "half_x_m", "half_y_m",
+    "half_z_m", "yaw_deg", "seen",
 )
 """``tracks.csv``: a row per confirmed track per ping; ``state`` is ``moving`` or ``static``;
 the velocity is the one the planner was given; ``obstacle`` the id of the obstacle most of the
 track's returns came from (empty: clutter), whose true centre and velocity follow (empty
-without one). 2-D runs write ``z`` columns of zeros."""
+without one); then the envelope fitted to the track's returns (before it is grown by the
+vehicle's radius, safety margin and planning margin), about the estimated position: a static
+track's box, half-widths along its axes turned by ``yaw_deg`` from north, a moving one's sphere
+(its radius three times, yaw 0); ``seen`` is 1 when the ping had returns of it (0: the track
+coasted). 2-D runs write ``z`` columns of zeros."""
+
+_OLD_TRACK_COLUMNS = TRACK_COLUMNS[:-5]
+"""The header of a ``tracks.csv`` written before the envelope's columns (read with NaN)."""
 
 RETURN_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "obstacle")
 """``returns.csv``: the returns of a ping a second (world frame; ``obstacle`` empty: clutter)."""
@@ -72,6 +80,9 @@ class SensingRecord:
     obstacle : (m,) int, the obstacle (index in the scenario) most of its returns came from,
         -1: clutter
     true_position, true_velocity : (m, D), that obstacle's centre and velocity (NaN for -1)
+    half : (m, D) m, the fitted envelope's half-widths about ``position`` (NaN when unknown)
+    yaw : (m,) rad, the turn of a static track's box
+    seen : (m,) bool, the ping had returns of the track (else it coasted)
     return_t : (r,) s
     return_position : (r, D) m, world frame
     return_obstacle : (r,) int, -1: clutter
@@ -91,6 +102,9 @@ class SensingRecord:
     return_t: FloatArray
     return_position: FloatArray
     return_obstacle: np.ndarray
+    half: FloatArray | None = None
+    yaw: FloatArray | None = None
+    seen: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -118,12 +132,13 @@ class RecordBuilder:
     def add_tracks(self, t: float, track: np.ndarray, moving: np.ndarray, position: FloatArray,
                    velocity: FloatArray, sigma_p: FloatArray, sigma_v: FloatArray,
                    margin: FloatArray, obstacle: np.ndarray, true_position: FloatArray,
-                   true_velocity: FloatArray) -> None:
+                   true_velocity: FloatArray, half: FloatArray, yaw: FloatArray,
+                   seen: np.ndarray) -> None:
         """The rows of one ping."""
         if len(track):
             self.parts.append((np.full(len(track), t), track, moving, position, velocity,
                                sigma_p, sigma_v, margin, obstacle, true_position,
-                               true_velocity))
+                               true_velocity, half, yaw, seen))
 
     def wants_returns(self, t: float) -> bool:
         """Whether the returns of a ping at ``t`` are to be kept."""
@@ -142,9 +157,9 @@ class RecordBuilder:
         """The record of everything added."""
         d = self.dims
         cols: list[np.ndarray] = []
-        shapes = [(), (), (), (d,), (d,), (), (), (), (), (d,), (d,)]
+        shapes = [(), (), (), (d,), (d,), (), (), (), (), (d,), (d,), (d,), (), ()]
         kinds = [float, np.int64, bool, float, float, float, float, float, np.int64, float,
-                 float]
+                 float, float, float, bool]
         for i, (shape, kind) in enumerate(zip(shapes, kinds, strict=True)):
             if self.parts:
                 cols.append(np.concatenate([p[i] for p in self.parts]).astype(kind))
@@ -160,7 +175,7 @@ class RecordBuilder:
             t=cols[0], track=cols[1], moving=cols[2], position=cols[3], velocity=cols[4],
             sigma_position=cols[5], sigma_velocity=cols[6], margin=cols[7], obstacle=cols[8],
             true_position=cols[9], true_velocity=cols[10], return_t=rt, return_position=rp,
-            return_obstacle=ro,
+            return_obstacle=ro, half=cols[11], yaw=cols[12], seen=cols[13],
         )
 
 
@@ -212,6 +227,12 @@ def tracks_csv(record: SensingRecord | None, ids: list[str], dims: int) -> str:
     cols += [_fmt(record.sigma_position, f), _fmt(record.sigma_velocity, f),
              _fmt(record.margin, f), _names(ids)[record.obstacle].astype(str)]
     cols += [_fmt(c, f) for c in _xyz(record.true_position) + _xyz(record.true_velocity)]
+    n = len(record)
+    half = record.half if record.half is not None else np.full((n, dims), np.nan)
+    yaw = record.yaw if record.yaw is not None else np.full(n, np.nan)
+    seen = record.seen if record.seen is not None else np.ones(n, dtype=bool)
+    cols += [_fmt(c, f) for c in _xyz(half)] + [_fmt(np.degrees(yaw), "%.2f"),
+                                                 seen.astype(np.int64).astype(str)]
     return _text(TRACK_COLUMNS, cols)
 
 
@@ -278,8 +299,10 @@ def read_record(tracks_text: str, returns_text: str | None, ids: list[str], dims
     OutputError
         A malformed file; the message names it, the line and the column.
     """
-    rows = _table(tracks_text, TRACK_COLUMNS, where[0])
-    col = {c: j for j, c in enumerate(TRACK_COLUMNS)}
+    first = tracks_text.split("\n", 1)[0].strip().split(",")
+    header = _OLD_TRACK_COLUMNS if tuple(first) == _OLD_TRACK_COLUMNS else TRACK_COLUMNS
+    rows = _table(tracks_text, header, where[0])
+    col = {c: j for j, c in enumerate(header)}
 
     def num(name: str, empty: bool = False) -> FloatArray:
         return _column(rows, col[name], name, where[0], empty=empty)
@@ -309,6 +332,9 @@ def read_record(tracks_text: str, returns_text: str | None, ids: list[str], dims
         true_position=vec(("true_x_m", "true_y_m", "true_z_m"), True),
         true_velocity=vec(("true_vx_mps", "true_vy_mps", "true_vz_mps"), True),
         return_t=rt, return_position=rp, return_obstacle=ro,
+        half=vec(("half_x_m", "half_y_m", "half_z_m"), True) if "yaw_deg" in col else None,
+        yaw=np.radians(num("yaw_deg", True)) if "yaw_deg" in col else None,
+        seen=num("seen").astype(bool) if "seen" in col else None,
     )
 
 

@@ -578,6 +578,16 @@ class ObstacleTracker:
         self.alive[dead] = False
         self.confirmed[dead] = False
 
+    def fitted(self, ks: np.ndarray) -> tuple[FloatArray, FloatArray]:
+        """The envelopes fitted to tracks ``ks``, before any growth: half-widths (K, D) about
+        their centres (a resting track's box along its axes, a moving one's sphere: its
+        radius in every column) and yaws (K,) (0 for a moving one)."""
+        moving = self.moving[ks]
+        radius = np.maximum.reduce([self.rho[ks], 5.0 * self.depth[ks] / 3.0,
+                                    np.full(len(ks), 0.25)])
+        half = np.where(moving[:, None], radius[:, None], 0.5 * (self.hi[ks] - self.lo[ks]))
+        return half, np.where(moving, 0.0, self.yaw[ks])
+
     def margins(self, ks: np.ndarray) -> FloatArray:
         """The planning margin of tracks ``ks`` (0 for one at rest), m."""
         rows = np.empty((len(ks), NCOL))
