@@ -126,8 +126,8 @@ def _gaps(t: FloatArray, y: FloatArray, show: np.ndarray, step: float) -> tuple[
 
 def _velocity_errors(axv: Any, rec: Any, cmap: Any, step: float) -> int:
     """``|v_est - v_true|`` of each moving track of a moving obstacle where the pings saw it
-    (solid; gaps where it coasted more than half a second or was not reported moving) and its ``sigma_v`` (dashed);
-    returns how many tracks were drawn."""
+    (solid; gaps where it coasted more than half a second or was not reported moving) and
+    its ``sigma_v`` (dashed); returns how many tracks were drawn."""
     err = rec.velocity_error()
     moving_truth = np.linalg.norm(np.nan_to_num(rec.true_velocity), axis=1) > 0
     seen = rec.seen if rec.seen is not None else np.ones(len(rec), dtype=bool)
