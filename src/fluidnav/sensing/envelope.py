@@ -37,7 +37,8 @@ from numba import njit
 from ..geometry import FloatArray
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, NCOL
 
-__all__ = ["BOX_EXPONENT", "MIN_HALF_M", "box_of", "box_row", "sphere_row", "principal_yaw"]
+__all__ = ["BOX_EXPONENT", "MIN_HALF_M", "box_of", "box_row", "sphere_row", "principal_yaw",
+           "report_rows"]
 
 BOX_EXPONENT = 6.0
 """Exponent of a box envelope: its semi-axes are ``3^(1/12) = 1.096`` times the box's
@@ -143,3 +144,31 @@ def principal_yaw(points: FloatArray) -> float:
             cxx + cyy, 1e-300):
         return 0.0
     return 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
+
+
+@njit(cache=True, nogil=True)
+def report_rows(ks: np.ndarray, moving: np.ndarray, X: FloatArray, P: FloatArray,
+                 yaw: FloatArray, lo: FloatArray, hi: FloatArray, rho: FloatArray,
+                 depth: FloatArray, dt: float,
+                 grow: float, sig: float, t_m: float, max_margin: float, d: int,
+                 rows: FloatArray, margin: FloatArray) -> None:  # pragma: no cover - compiled
+    """The planning rows of tracks ``ks`` into ``rows`` and their margins into ``margin``
+    (see :mod:`~fluidnav.sensing.tracks`): a moving track's sphere about its position moved
+    on by ``dt``, grown by ``grow`` and its margin; a resting one's box grown by ``grow``."""
+    c = np.empty(d)
+    v = np.empty(d)
+    for m in range(ks.shape[0]):
+        k = ks[m]
+        if moving[k]:
+            sp = sv = 0.0
+            for i in range(d):
+                v[i] = X[k, d + i]
+                c[i] = X[k, i] + dt * v[i]
+                sp += P[k, i, i]
+                sv += P[k, d + i, d + i]
+            margin[m] = min(max_margin, sig * (math.sqrt(sp) + math.sqrt(sv) * t_m))
+            radius = max(rho[k], 5.0 * depth[k] / 3.0, 0.25)
+            fill_sphere_row(rows[m], c, radius + grow + margin[m], v, d)
+        else:
+            margin[m] = 0.0
+            fill_box_row(rows[m], lo[k], hi[k], math.cos(yaw[k]), math.sin(yaw[k]), grow, d)

@@ -17,7 +17,8 @@ front of the object's centre, by about a third of its visible width for a round 
 sphere's cap seen from afar: the centroid of its returns is ``2 R / 3`` in front of the centre).
 That offset changes slowly, so the centroid's motion is the object's; the envelope of a moving
 track allows for the unseen depth (:data:`MAX_DEPTH_M`).
-- :func:`free_space`: what the beams towards a track's earlier returns see now.
+- :func:`free_space`: what the beams towards a track's earlier returns see now;
+- :func:`expected_tracks`: which tracks a ping should have seen (their misses count).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from .kalman import _inv_small
 __all__ = [
     "MAX_DEPTH_M", "centres", "associate", "measure_tracks", "box_gaps", "unsupported",
     "grow_envelopes",
-    "free_space",
+    "free_space", "expected_tracks",
 ]
 
 MAX_DEPTH_M = 6.0
@@ -430,3 +431,58 @@ def free_space(model: FloatArray, origin: FloatArray, rot: FloatArray, half_h: f
         elif rb >= r - tol:
             conf += 1
     return checked, conf, vac
+
+
+@njit(cache=True, nogil=True)
+def expected_tracks(alive: np.ndarray, moving: np.ndarray, X: FloatArray, yaw: FloatArray,
+              lo: FloatArray, hi: FloatArray, rho: FloatArray, origin: FloatArray,
+              rot: FloatArray, half_h: float, half_v: float, r_max: float, az_step: float,
+              el_step: float, n_az: int, n_el: int, beam_min: FloatArray
+              ) -> np.ndarray:  # pragma: no cover - compiled
+    """Which tracks the ping should have seen: in the fan, not hidden behind a nearer return."""
+    n_t = alive.shape[0]
+    d = origin.shape[0]
+    out = np.zeros(n_t, dtype=np.bool_)
+    p = np.empty(d)
+    b = np.empty(d)
+    for k in range(n_t):
+        if not alive[k]:
+            continue
+        if moving[k]:
+            for i in range(d):
+                p[i] = X[k, i]
+            ext = rho[k]
+        else:
+            c, s = math.cos(yaw[k]), math.sin(yaw[k])
+            m0, m1 = 0.5 * (lo[k, 0] + hi[k, 0]), 0.5 * (lo[k, 1] + hi[k, 1])
+            p[0], p[1] = c * m0 - s * m1, s * m0 + c * m1
+            ext = 0.0
+            for i in range(d):
+                if i >= 2:
+                    p[i] = 0.5 * (lo[k, i] + hi[k, i])
+                ext += (0.5 * (hi[k, i] - lo[k, i])) ** 2
+            ext = math.sqrt(ext)
+        r = 0.0
+        for i in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += rot[j, i] * (p[j] - origin[j])
+            b[i] = acc
+            r += acc * acc
+        r = math.sqrt(r)
+        if r < 1.0 or r > 0.95 * r_max:
+            continue
+        az = math.atan2(b[1], b[0])
+        if abs(az) > half_h - 2.0 * az_step:
+            continue
+        ie = 0
+        if d == 3 and n_el > 1:
+            el = math.atan2(-b[2], math.hypot(b[0], b[1]))
+            if abs(el) > half_v - el_step:
+                continue
+            ie = int(round((el + half_v) / el_step))
+        ia = int(round((az + half_h) / az_step))
+        if beam_min[ie * n_az + ia] < r - ext - 1.0:
+            continue  # hidden behind something nearer
+        out[k] = True
+    return out

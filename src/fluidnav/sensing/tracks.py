@@ -46,13 +46,14 @@ from ..geometry import FloatArray
 from ..obstacles import NCOL, ObstacleSet
 from .cluster import cluster_returns
 from .config import PerceptionConfig
-from .envelope import box_of, fill_box_row, fill_sphere_row, principal_yaw
+from .envelope import box_of, principal_yaw, report_rows
 from .kalman import cap_velocity, predict_cv, update_many
 from .measure import (
     MAX_DEPTH_M,
     associate,
     box_gaps,
     centres,
+    expected_tracks,
     free_space,
     grow_envelopes,
     measure_tracks,
@@ -141,86 +142,6 @@ of the vacated test alone; a mover not yet classified, one in nine against one i
 FREE_SPACE_RESTING = 1.0
 """What it takes from it when it finds the surface still there (weaker: an object moving
 along its own length, seen from the side, leaves little free space behind)."""
-
-
-@njit(cache=True, nogil=True)
-def _expected(alive: np.ndarray, moving: np.ndarray, X: FloatArray, yaw: FloatArray,
-              lo: FloatArray, hi: FloatArray, rho: FloatArray, origin: FloatArray,
-              rot: FloatArray, half_h: float, half_v: float, r_max: float, az_step: float,
-              el_step: float, n_az: int, n_el: int, beam_min: FloatArray
-              ) -> np.ndarray:  # pragma: no cover - compiled
-    """Which tracks the ping should have seen: in the fan, not hidden behind a nearer return."""
-    n_t = alive.shape[0]
-    d = origin.shape[0]
-    out = np.zeros(n_t, dtype=np.bool_)
-    p = np.empty(d)
-    b = np.empty(d)
-    for k in range(n_t):
-        if not alive[k]:
-            continue
-        if moving[k]:
-            for i in range(d):
-                p[i] = X[k, i]
-            ext = rho[k]
-        else:
-            c, s = math.cos(yaw[k]), math.sin(yaw[k])
-            m0, m1 = 0.5 * (lo[k, 0] + hi[k, 0]), 0.5 * (lo[k, 1] + hi[k, 1])
-            p[0], p[1] = c * m0 - s * m1, s * m0 + c * m1
-            ext = 0.0
-            for i in range(d):
-                if i >= 2:
-                    p[i] = 0.5 * (lo[k, i] + hi[k, i])
-                ext += (0.5 * (hi[k, i] - lo[k, i])) ** 2
-            ext = math.sqrt(ext)
-        r = 0.0
-        for i in range(d):
-            acc = 0.0
-            for j in range(d):
-                acc += rot[j, i] * (p[j] - origin[j])
-            b[i] = acc
-            r += acc * acc
-        r = math.sqrt(r)
-        if r < 1.0 or r > 0.95 * r_max:
-            continue
-        az = math.atan2(b[1], b[0])
-        if abs(az) > half_h - 2.0 * az_step:
-            continue
-        ie = 0
-        if d == 3 and n_el > 1:
-            el = math.atan2(-b[2], math.hypot(b[0], b[1]))
-            if abs(el) > half_v - el_step:
-                continue
-            ie = int(round((el + half_v) / el_step))
-        ia = int(round((az + half_h) / az_step))
-        if beam_min[ie * n_az + ia] < r - ext - 1.0:
-            continue  # hidden behind something nearer
-        out[k] = True
-    return out
-
-
-@njit(cache=True, nogil=True)
-def _report_rows(ks: np.ndarray, moving: np.ndarray, X: FloatArray, P: FloatArray,
-                 yaw: FloatArray, lo: FloatArray, hi: FloatArray, rho: FloatArray,
-                 depth: FloatArray, dt: float,
-                 grow: float, sig: float, t_m: float, max_margin: float, d: int,
-                 rows: FloatArray, margin: FloatArray) -> None:  # pragma: no cover - compiled
-    c = np.empty(d)
-    v = np.empty(d)
-    for m in range(ks.shape[0]):
-        k = ks[m]
-        if moving[k]:
-            sp = sv = 0.0
-            for i in range(d):
-                v[i] = X[k, d + i]
-                c[i] = X[k, i] + dt * v[i]
-                sp += P[k, i, i]
-                sv += P[k, d + i, d + i]
-            margin[m] = min(max_margin, sig * (math.sqrt(sp) + math.sqrt(sv) * t_m))
-            radius = max(rho[k], 5.0 * depth[k] / 3.0, 0.25)
-            fill_sphere_row(rows[m], c, radius + grow + margin[m], v, d)
-        else:
-            margin[m] = 0.0
-            fill_box_row(rows[m], lo[k], hi[k], math.cos(yaw[k]), math.sin(yaw[k]), grow, d)
 
 
 class ObstacleTracker:
@@ -443,7 +364,7 @@ class ObstacleTracker:
             self.lo[ext, 2] = np.minimum(self.lo[ext, 2], zr[ext, 0] - cfg.cut_extension_m)
             self.hi[ext, 2] = np.maximum(self.hi[ext, 2], zr[ext, 1] + cfg.cut_extension_m)
         self.confirmed |= self.alive & (self.hits >= cfg.confirm_hits)
-        expected = _expected(self.alive, self.moving, self.X, self.yaw, self.lo, self.hi,
+        expected = expected_tracks(self.alive, self.moving, self.X, self.yaw, self.lo, self.hi,
                              self.rho, view.origin, view.rotation, view.half_h, view.half_v,
                              view.r_max, view.az_step, view.el_step, view.n_az, view.n_el,
                              beam_min)
@@ -593,7 +514,7 @@ class ObstacleTracker:
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
         cfg = self.config
-        _report_rows(np.asarray(ks, dtype=np.int64), self.moving, self.X, self.P, self.yaw,
+        report_rows(np.asarray(ks, dtype=np.int64), self.moving, self.X, self.P, self.yaw,
                      self.lo, self.hi, self.rho, self.depth, 0.0, 0.0, cfg.margin_sigmas,
                      cfg.margin_time_s, cfg.max_margin_m, self.dims, rows, margin)
         return margin
@@ -607,7 +528,7 @@ class ObstacleTracker:
         ks = np.flatnonzero(self.alive & self.confirmed)
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
-        _report_rows(ks, self.moving, self.X, self.P, self.yaw, self.lo, self.hi, self.rho,
+        report_rows(ks, self.moving, self.X, self.P, self.yaw, self.lo, self.hi, self.rho,
                      self.depth, t - self.t, grow, cfg.margin_sigmas, cfg.margin_time_s,
                      cfg.max_margin_m, d, rows, margin)
         if len(ks):
