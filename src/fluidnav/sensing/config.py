@@ -61,7 +61,8 @@ class PerceptionConfig:
     static_delete_misses: int = field(default=20, metadata=_key(
         "The same for a track at rest (count).", ge=1, le=10_000))
     coast_s: float = field(default=20.0, metadata=_key(
-        "A moving track without returns is dropped after this, s.", gt=0, le=1e4))
+        "A moving track without returns is dropped after this (three times this while it is "
+        "within half the sonar's range), s.", gt=0, le=1e4))
     process_noise: float = field(default=0.01, metadata=_key(
         "Power spectral density q of the white acceleration of the constant-velocity model, "
         "m^2/s^3.", gt=0, le=1e3))

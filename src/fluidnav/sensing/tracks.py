@@ -19,7 +19,8 @@ A track is confirmed after ``confirm_hits`` pings with returns (within ``confirm
 pings of its first), and deleted after ``delete_misses`` pings (``static_delete_misses`` for
 one at rest seen in at least :data:`SETTLED_HITS` pings) in which it was in the fan, not
 hidden behind a nearer tracked return, and gave nothing; a tentative one after
-``tentative_misses``. A moving track out of view coasts, for at most ``coast_s``.
+``tentative_misses``. A moving track out of view coasts, for ``coast_s``, and while it is
+within half the sonar's range for up to :data:`COAST_NEAR` times that.
 
 What the planner gets (:meth:`ObstacleTracker.report`): every confirmed track, a resting one
 as its box, a moving one as its sphere moving at the estimated velocity, grown by the
@@ -108,6 +109,10 @@ SETTLED_HITS = 10
 """A track seen in fewer pings than this is not settled: at rest, it is dropped after
 ``delete_misses`` (clutter that chance confirmed does not last), not
 ``static_delete_misses``; moving, it coasts out of view for a second, not ``coast_s``."""
+
+COAST_NEAR = 3.0
+"""A settled moving track within half the sonar's range coasts out of view this many times
+``coast_s`` (a vessel abeam of a forward-looking sonar is unseen while it matters most)."""
 
 MOVING_SIGMAS = 2.0
 """A track starts to move only when its horizontal speed is this many standard deviations of
@@ -487,11 +492,17 @@ class ObstacleTracker:
         cfg = self.config
         a, c, m = self.alive, self.confirmed, self.moving
         far = np.linalg.norm(self.XS - origin, axis=1) > 2.0 * r_max + 50.0
+        # a settled moving track out of view (a vessel passing abeam of a forward-looking
+        # sonar) coasts coast_s, and on while it is within half the range, up to 3 coast_s:
+        # its misses count only where the fan covers it, and dropped near it would come back
+        # from where the sonar cannot see it
+        near = np.linalg.norm(self.X[:, : self.dims] - origin, axis=1) <= 0.5 * r_max
+        coast = np.where(self.hits >= SETTLED_HITS,
+                         np.where(near, COAST_NEAR * cfg.coast_s, cfg.coast_s), 1.0)
         dead = a & (
             (~c & ((self.misses >= cfg.tentative_misses) | (t - self.last_hit > 1.0)
                    | (self.age > cfg.confirm_hits + 1)))
-            | (c & m & ((self.misses >= cfg.delete_misses) | (t - self.last_hit > np.where(
-                self.hits >= SETTLED_HITS, cfg.coast_s, 1.0))))
+            | (c & m & ((self.misses >= cfg.delete_misses) | (t - self.last_hit > coast)))
             | (c & ~m & (self.misses >= np.where(self.hits >= SETTLED_HITS,
                                                   cfg.static_delete_misses, cfg.delete_misses)))
             | far
