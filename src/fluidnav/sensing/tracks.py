@@ -338,10 +338,12 @@ class ObstacleTracker:
         self.hits[seen] += 1
         self.misses[seen] = 0
         self.last_hit[seen] = t
-        # a moving object the view cuts is still measured, loosely (its centroid is off by up
-        # to the returns' spread): not measured, its estimate would run on a stale velocity
-        # while its returns keep it alive, and its sphere grow to hold them far from it
-        loose = seen & ~is_new & (cut != 0) & self.moving
+        # a moving object the view cuts is measured, loosely (its centroid is off by up to the
+        # returns' spread), when its estimate has left its returns' spread: not measured, it
+        # would run on a stale velocity while its returns keep it alive, and its sphere grow to
+        # hold them far from it; nearer, the centroid's drift as it leaves the fan would bias it
+        stale = np.linalg.norm(z - self.X[:, :d], axis=1) > spread
+        loose = seen & ~is_new & (cut != 0) & self.moving & stale
         var_u = var.copy()
         var_u[loose] += (spread[loose] ** 2)[:, None]
         upd = np.flatnonzero(seen & ~is_new & ((cut == 0) | loose))
