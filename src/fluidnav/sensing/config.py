@@ -43,7 +43,8 @@ class PerceptionConfig:
         "this distance of, m.", ge=0, le=100))
     shadow_m: float = field(default=8.0, metadata=_key(
         "What lies behind the surface seen of an object at rest is taken to be solid as far "
-        "as half its visible width, at most this, m.", ge=0, le=1e3))
+        "as a round object of its visible width would reach (its chord there), at most "
+        "this, m.", ge=0, le=1e3))
     cut_extension_m: float = field(default=10.0, metadata=_key(
         "An object at rest whose returns fill the fan from its top row to its bottom row may "
         "be taller than the fan shows: its box is extended this much above and below what "
@@ -60,7 +61,8 @@ class PerceptionConfig:
     static_delete_misses: int = field(default=20, metadata=_key(
         "The same for a track at rest (count).", ge=1, le=10_000))
     coast_s: float = field(default=20.0, metadata=_key(
-        "A moving track without returns is dropped after this, s.", gt=0, le=1e4))
+        "A moving track without returns is dropped after this (three times this while it is "
+        "within half the sonar's range), s.", gt=0, le=1e4))
     process_noise: float = field(default=0.01, metadata=_key(
         "Power spectral density q of the white acceleration of the constant-velocity model, "
         "m^2/s^3.", gt=0, le=1e3))

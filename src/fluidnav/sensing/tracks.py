@@ -19,7 +19,8 @@ A track is confirmed after ``confirm_hits`` pings with returns (within ``confirm
 pings of its first), and deleted after ``delete_misses`` pings (``static_delete_misses`` for
 one at rest seen in at least :data:`SETTLED_HITS` pings) in which it was in the fan, not
 hidden behind a nearer tracked return, and gave nothing; a tentative one after
-``tentative_misses``. A moving track out of view coasts, for at most ``coast_s``.
+``tentative_misses``. A moving track out of view coasts, for ``coast_s``, and while it is
+within half the sonar's range for up to :data:`COAST_NEAR` times that.
 
 What the planner gets (:meth:`ObstacleTracker.report`): every confirmed track, a resting one
 as its box, a moving one as its sphere moving at the estimated velocity, grown by the
@@ -46,13 +47,14 @@ from ..geometry import FloatArray
 from ..obstacles import NCOL, ObstacleSet
 from .cluster import cluster_returns
 from .config import PerceptionConfig
-from .envelope import box_of, fill_box_row, fill_sphere_row, principal_yaw
+from .envelope import box_of, principal_yaw, report_rows
 from .kalman import cap_velocity, predict_cv, update_many
 from .measure import (
     MAX_DEPTH_M,
     associate,
     box_gaps,
     centres,
+    expected_tracks,
     free_space,
     grow_envelopes,
     measure_tracks,
@@ -108,6 +110,10 @@ SETTLED_HITS = 10
 ``delete_misses`` (clutter that chance confirmed does not last), not
 ``static_delete_misses``; moving, it coasts out of view for a second, not ``coast_s``."""
 
+COAST_NEAR = 3.0
+"""A settled moving track within half the sonar's range coasts out of view this many times
+``coast_s`` (a vessel abeam of a forward-looking sonar is unseen while it matters most)."""
+
 MOVING_SIGMAS = 2.0
 """A track starts to move only when its horizontal speed is this many standard deviations of
 its estimate (a fresh track's velocity is mostly noise)."""
@@ -131,89 +137,16 @@ FREE_SPACE_MOVING = 3.0
 """What one window's free-space test adds to a track's log-likelihood ratio when it finds
 the space the track's returns were in free now."""
 
+FREE_SPACE_LEAST = 4
+"""Least number of changed points (vacated plus appeared) of a window's free-space test that
+says a track moves (and 15 % of the points checked): a pillar's edge returns, their beams
+passing by it, give a few by chance (one window in a hundred, on the built-ins and the
+encounters that collided under the sonar, against one in fifty with three points
+of the vacated test alone; a mover not yet classified, one in nine against one in eighteen)."""
+
 FREE_SPACE_RESTING = 1.0
 """What it takes from it when it finds the surface still there (weaker: an object moving
 along its own length, seen from the side, leaves little free space behind)."""
-
-
-@njit(cache=True, nogil=True)
-def _expected(alive: np.ndarray, moving: np.ndarray, X: FloatArray, yaw: FloatArray,
-              lo: FloatArray, hi: FloatArray, rho: FloatArray, origin: FloatArray,
-              rot: FloatArray, half_h: float, half_v: float, r_max: float, az_step: float,
-              el_step: float, n_az: int, n_el: int, beam_min: FloatArray
-              ) -> np.ndarray:  # pragma: no cover - compiled
-    """Which tracks the ping should have seen: in the fan, not hidden behind a nearer return."""
-    n_t = alive.shape[0]
-    d = origin.shape[0]
-    out = np.zeros(n_t, dtype=np.bool_)
-    p = np.empty(d)
-    b = np.empty(d)
-    for k in range(n_t):
-        if not alive[k]:
-            continue
-        if moving[k]:
-            for i in range(d):
-                p[i] = X[k, i]
-            ext = rho[k]
-        else:
-            c, s = math.cos(yaw[k]), math.sin(yaw[k])
-            m0, m1 = 0.5 * (lo[k, 0] + hi[k, 0]), 0.5 * (lo[k, 1] + hi[k, 1])
-            p[0], p[1] = c * m0 - s * m1, s * m0 + c * m1
-            ext = 0.0
-            for i in range(d):
-                if i >= 2:
-                    p[i] = 0.5 * (lo[k, i] + hi[k, i])
-                ext += (0.5 * (hi[k, i] - lo[k, i])) ** 2
-            ext = math.sqrt(ext)
-        r = 0.0
-        for i in range(d):
-            acc = 0.0
-            for j in range(d):
-                acc += rot[j, i] * (p[j] - origin[j])
-            b[i] = acc
-            r += acc * acc
-        r = math.sqrt(r)
-        if r < 1.0 or r > 0.95 * r_max:
-            continue
-        az = math.atan2(b[1], b[0])
-        if abs(az) > half_h - 2.0 * az_step:
-            continue
-        ie = 0
-        if d == 3 and n_el > 1:
-            el = math.atan2(-b[2], math.hypot(b[0], b[1]))
-            if abs(el) > half_v - el_step:
-                continue
-            ie = int(round((el + half_v) / el_step))
-        ia = int(round((az + half_h) / az_step))
-        if beam_min[ie * n_az + ia] < r - ext - 1.0:
-            continue  # hidden behind something nearer
-        out[k] = True
-    return out
-
-
-@njit(cache=True, nogil=True)
-def _report_rows(ks: np.ndarray, moving: np.ndarray, X: FloatArray, P: FloatArray,
-                 yaw: FloatArray, lo: FloatArray, hi: FloatArray, rho: FloatArray,
-                 depth: FloatArray, dt: float,
-                 grow: float, sig: float, t_m: float, max_margin: float, d: int,
-                 rows: FloatArray, margin: FloatArray) -> None:  # pragma: no cover - compiled
-    c = np.empty(d)
-    v = np.empty(d)
-    for m in range(ks.shape[0]):
-        k = ks[m]
-        if moving[k]:
-            sp = sv = 0.0
-            for i in range(d):
-                v[i] = X[k, d + i]
-                c[i] = X[k, i] + dt * v[i]
-                sp += P[k, i, i]
-                sv += P[k, d + i, d + i]
-            margin[m] = min(max_margin, sig * (math.sqrt(sp) + math.sqrt(sv) * t_m))
-            radius = max(rho[k], 5.0 * depth[k] / 3.0, 0.25)
-            fill_sphere_row(rows[m], c, radius + grow + margin[m], v, d)
-        else:
-            margin[m] = 0.0
-            fill_box_row(rows[m], lo[k], hi[k], math.cos(yaw[k]), math.sin(yaw[k]), grow, d)
 
 
 class ObstacleTracker:
@@ -244,6 +177,7 @@ class ObstacleTracker:
         self._alloc(capacity)
         self.t = 0.0
         self.next_id = 0
+        self._views: dict[float, tuple[View, FloatArray]] = {}
 
     def _alloc(self, cap: int) -> None:
         d = self.dims
@@ -294,6 +228,7 @@ class ObstacleTracker:
         self._alloc(self.capacity)
         self.t = 0.0
         self.next_id = 0
+        self._views.clear()
 
     def predict(self, t: float) -> None:
         """Every track's filters moved forward to ``t``."""
@@ -403,9 +338,17 @@ class ObstacleTracker:
         self.hits[seen] += 1
         self.misses[seen] = 0
         self.last_hit[seen] = t
-        upd = np.flatnonzero(seen & ~is_new & (cut == 0))
-        update_many(self.X, self.P, self.XS, self.PS, self.logodds, self.nis, upd, z, var,
-                    np.ones(cap, dtype=np.bool_), d, LOGODDS_MAX, LOGODDS_STEP)
+        # a moving object the view cuts is measured, loosely (its centroid is off by up to the
+        # returns' spread), when its estimate has left its returns' spread: not measured, it
+        # would run on a stale velocity while its returns keep it alive, and its sphere grow to
+        # hold them far from it; nearer, the centroid's drift as it leaves the fan would bias it
+        stale = np.linalg.norm(z - self.X[:, :d], axis=1) > spread
+        loose = seen & ~is_new & (cut != 0) & self.moving & stale
+        var_u = var.copy()
+        var_u[loose] += (spread[loose] ** 2)[:, None]
+        upd = np.flatnonzero(seen & ~is_new & ((cut == 0) | loose))
+        update_many(self.X, self.P, self.XS, self.PS, self.logodds, self.nis, upd, z, var_u,
+                    cut == 0, d, LOGODDS_MAX, LOGODDS_STEP)
         caps = self._speed_var()
         for kk in np.flatnonzero(seen):
             k = int(kk)
@@ -413,21 +356,22 @@ class ObstacleTracker:
             self.wide[k] = half[k] >= WIDE * np.linalg.norm(z[k] - view.origin)
             self._free_space(t, k, points[order[bounds[k]:bounds[k + 1]]], view,
                              beam_all, bool(self.wide[k]))
+        self._keep_view(t, view, beam_all)
         self._classify()
         touched = np.zeros(cap, dtype=bool)
-        shadow = np.where(self.moving, 0.0, np.minimum(half, cfg.shadow_m))
+        shadow = np.where(self.moving, 0.0, cfg.shadow_m)
         fresh = seen & self.moving
         prev_rho = self.rho[fresh].copy()
         self.rho[fresh] = 0.0
         grow_envelopes(points, slot, self.alive, self.moving, self.X, self.yaw, self.lo,
-                       self.hi, self.rho, view.origin, shadow, 0.5, touched)
+                       self.hi, self.rho, view.origin, shadow, z, 0.5, touched)
         self.rho[fresh] = np.maximum(self.rho[fresh], RHO_KEEP * prev_rho)
         if d == 3 and cfg.cut_extension_m > 0:
             ext = np.flatnonzero(seen & tall)
             self.lo[ext, 2] = np.minimum(self.lo[ext, 2], zr[ext, 0] - cfg.cut_extension_m)
             self.hi[ext, 2] = np.maximum(self.hi[ext, 2], zr[ext, 1] + cfg.cut_extension_m)
         self.confirmed |= self.alive & (self.hits >= cfg.confirm_hits)
-        expected = _expected(self.alive, self.moving, self.X, self.yaw, self.lo, self.hi,
+        expected = expected_tracks(self.alive, self.moving, self.X, self.yaw, self.lo, self.hi,
                              self.rho, view.origin, view.rotation, view.half_h, view.half_v,
                              view.r_max, view.az_step, view.el_step, view.n_az, view.n_el,
                              beam_min)
@@ -474,30 +418,54 @@ class ObstacleTracker:
 
     def _free_space(self, t: float, k: int, pts: FloatArray, view: View,
                     beam_min: FloatArray, wide: bool) -> None:
-        """Once a window: the beams towards track ``k``'s returns of the last window (see
-        :func:`~fluidnav.sensing.measure.free_space`) add to its evidence of motion, and
-        these returns are kept for the next window. Only a ``wide`` object (in view, half as
-        wide as it is far) gets evidence of rest: its centroid wanders as the vehicle passes."""
+        """Once a window: track ``k``'s motion tested both ways against the last window (see
+        :func:`~fluidnav.sensing.measure.free_space`), and these returns kept for the next.
+
+        Vacated: the beams of this ping towards the track's returns of the last window find
+        that space free now. Appeared: the beams of the last window's ping towards this
+        ping's returns had found that space free then. An object at rest does neither; one
+        moving along its own length, seen from the side, leaves little free space behind it
+        but fills as much in front, and one coming at the sonar leaves none behind it but
+        fills what was free. Only a ``wide`` object (in view, half as wide as it is far) gets
+        evidence of rest: its centroid wanders as the vehicle passes."""
         cfg = self.config
         due = self.model_n[k] == 0 or t - self.model_t[k] >= cfg.motion_window_s - 1e-9
         if not due:
             return
+        sub = pts[np.linspace(0, len(pts) - 1, min(len(pts), MODEL_POINTS)).astype(np.int64)]
         if self.model_n[k]:
             checked, conf, vac = free_space(
                 self.model[k, : self.model_n[k]], view.origin, view.rotation, view.half_h,
                 view.half_v, view.r_max, view.az_step, view.el_step, view.n_az, view.n_el,
                 beam_min)
-            self.vacated[k] = checked >= 8 and vac >= max(3, 0.15 * checked)
+            if checked < 8:
+                checked = conf = vac = 0
+            then = self._views.get(float(self.model_t[k]))
+            if then is not None:  # the same test of this ping's returns against that ping
+                old, old_beams = then
+                c2, f2, v2 = free_space(
+                    sub, old.origin, old.rotation, old.half_h, old.half_v, old.r_max,
+                    old.az_step, old.el_step, old.n_az, old.n_el, old_beams)
+                if c2 >= 8:  # the two ways pooled: a mover shows one at each end
+                    checked, conf, vac = checked + c2, conf + f2, vac + v2
+            moved = checked >= 8 and vac >= max(FREE_SPACE_LEAST, 0.15 * checked)
+            self.vacated[k] = moved
             self.testable[k] |= checked >= 8
-            if checked >= 8:
-                if self.vacated[k]:
-                    self.logodds[k] = min(LOGODDS_MAX, self.logodds[k] + FREE_SPACE_MOVING)
-                elif wide and vac <= 0.05 * checked and conf >= 0.5 * checked:
-                    self.logodds[k] = max(-LOGODDS_MAX, self.logodds[k] - FREE_SPACE_RESTING)
-        sub = pts[np.linspace(0, len(pts) - 1, min(len(pts), MODEL_POINTS)).astype(np.int64)]
+            if moved:
+                self.logodds[k] = min(LOGODDS_MAX, self.logodds[k] + FREE_SPACE_MOVING)
+            elif wide and checked >= 8 and vac <= 0.05 * checked and conf >= 0.5 * checked:
+                self.logodds[k] = max(-LOGODDS_MAX, self.logodds[k] - FREE_SPACE_RESTING)
         self.model[k, : len(sub)] = sub
         self.model_n[k] = len(sub)
         self.model_t[k] = t
+
+    def _keep_view(self, t: float, view: View, beams: FloatArray) -> None:
+        """This ping's view and the nearest return of each beam, while a track's free-space
+        test of the next window needs them."""
+        self._views[float(t)] = (view, beams)
+        need = set(self.model_t[self.alive & (self.model_n > 0)].tolist())
+        for key in [key for key in self._views if key not in need]:
+            del self._views[key]
 
     def _classify(self) -> None:
         """Moving or at rest, with hysteresis; a track that starts to move gets a new sphere."""
@@ -526,11 +494,17 @@ class ObstacleTracker:
         cfg = self.config
         a, c, m = self.alive, self.confirmed, self.moving
         far = np.linalg.norm(self.XS - origin, axis=1) > 2.0 * r_max + 50.0
+        # a settled moving track out of view (a vessel passing abeam of a forward-looking
+        # sonar) coasts coast_s, and on while it is within half the range, up to 3 coast_s:
+        # its misses count only where the fan covers it, and dropped near it would come back
+        # from where the sonar cannot see it
+        near = np.linalg.norm(self.X[:, : self.dims] - origin, axis=1) <= 0.5 * r_max
+        coast = np.where(self.hits >= SETTLED_HITS,
+                         np.where(near, COAST_NEAR * cfg.coast_s, cfg.coast_s), 1.0)
         dead = a & (
             (~c & ((self.misses >= cfg.tentative_misses) | (t - self.last_hit > 1.0)
                    | (self.age > cfg.confirm_hits + 1)))
-            | (c & m & ((self.misses >= cfg.delete_misses) | (t - self.last_hit > np.where(
-                self.hits >= SETTLED_HITS, cfg.coast_s, 1.0))))
+            | (c & m & ((self.misses >= cfg.delete_misses) | (t - self.last_hit > coast)))
             | (c & ~m & (self.misses >= np.where(self.hits >= SETTLED_HITS,
                                                   cfg.static_delete_misses, cfg.delete_misses)))
             | far
@@ -538,12 +512,22 @@ class ObstacleTracker:
         self.alive[dead] = False
         self.confirmed[dead] = False
 
+    def fitted(self, ks: np.ndarray) -> tuple[FloatArray, FloatArray]:
+        """The envelopes fitted to tracks ``ks``, before any growth: half-widths (K, D) about
+        their centres (a resting track's box along its axes, a moving one's sphere: its
+        radius in every column) and yaws (K,) (0 for a moving one)."""
+        moving = self.moving[ks]
+        radius = np.maximum.reduce([self.rho[ks], 5.0 * self.depth[ks] / 3.0,
+                                    np.full(len(ks), 0.25)])
+        half = np.where(moving[:, None], radius[:, None], 0.5 * (self.hi[ks] - self.lo[ks]))
+        return half, np.where(moving, 0.0, self.yaw[ks])
+
     def margins(self, ks: np.ndarray) -> FloatArray:
         """The planning margin of tracks ``ks`` (0 for one at rest), m."""
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
         cfg = self.config
-        _report_rows(np.asarray(ks, dtype=np.int64), self.moving, self.X, self.P, self.yaw,
+        report_rows(np.asarray(ks, dtype=np.int64), self.moving, self.X, self.P, self.yaw,
                      self.lo, self.hi, self.rho, self.depth, 0.0, 0.0, cfg.margin_sigmas,
                      cfg.margin_time_s, cfg.max_margin_m, self.dims, rows, margin)
         return margin
@@ -557,7 +541,7 @@ class ObstacleTracker:
         ks = np.flatnonzero(self.alive & self.confirmed)
         rows = np.empty((len(ks), NCOL))
         margin = np.empty(len(ks))
-        _report_rows(ks, self.moving, self.X, self.P, self.yaw, self.lo, self.hi, self.rho,
+        report_rows(ks, self.moving, self.X, self.P, self.yaw, self.lo, self.hi, self.rho,
                      self.depth, t - self.t, grow, cfg.margin_sigmas, cfg.margin_time_s,
                      cfg.max_margin_m, d, rows, margin)
         if len(ks):
