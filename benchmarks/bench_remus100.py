@@ -4,8 +4,8 @@ Times `fluidnav run benchmarks/scenarios/remus-transit.yaml --no-plot` as a user
 clock and CPU time of the whole process, the least of 3 after one warm-up that fills numba's
 cache): the 6-DOF model integrated every 0.02 s, the planner (hybrid + rolling + turn check, 16
 static obstacles and 4 crossing vessels) at 10 Hz, ILOS and the fin and propeller autopilots at
-50 Hz, in a 0.3 m/s cross-current. Also the same episode in open water (the obstacles removed), and the
-model's RK4 step alone.
+50 Hz, in a 0.3 m/s cross-current. Also the same episode in open water (the obstacles removed),
+and the model's RK4 step alone.
 
 Run: .venv/bin/python benchmarks/bench_remus100.py
 """
