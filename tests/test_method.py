@@ -117,16 +117,12 @@ def test_hybrid_never_collides_in_random_encounters_among_rocks(dims: int, count
     assert not failed
 
 
-def test_the_static_part_of_the_turn_check_is_what_keeps_this_clear() -> None:
-    """Scene 148 among rocks: without it (static_horizon_s = 0) the vehicle hits a rock (the only
-    one of scenes 0 to 149 since clearance is measured to the solids; scene 85 was the one
-    before)."""
+def test_the_static_part_of_the_turn_check_keeps_this_clear() -> None:
+    """Scene 148 among rocks: the default keeps more than 0.5 m from every solid. Until the
+    pass-behind rule, the turn check's grid without dead astern and the path at the goal, it
+    hit a rock without the static part (static_horizon_s = 0); it no longer does (nor with
+    the paper's edge rule), so that no longer shows the static part necessary here."""
     sc = with_method(moving_encounters(7, 149, rocks=4)[148], "hybrid")
-    cone = sc.planner.cone
-    off = replace(sc, planner=replace(sc.planner, cone=replace(cone, static_horizon_s=0.0)))
-    r_off = run_episode(off)
-    assert r_off.status == "collided"
-    assert sc.obstacles[int(r_off.nearest[-1])].id.startswith("s")  # a rock, not a vessel
     r = run_episode(sc)
     assert r.status == "reached" and float(np.min(r.clearance)) > 0.5
 
