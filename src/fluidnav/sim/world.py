@@ -356,16 +356,20 @@ class World:
         over; the rest are halved down to :data:`SWEEP_TOL_M`. Nothing thicker than that can be
         crossed unseen, however long the step.
         """
-        ca, cb, ka, kb = ends
         self._update(t1)
-        rows = self.existing(t1)
+        return self._swept(self.existing(t1), a, b, t0, t1, radius, ends)
+
+    def _swept(self, rows: np.ndarray, a: FloatArray, b: FloatArray, t0: float, t1: float,
+               radius: float, ends: tuple[float, float, int, int]) -> Sweep:
+        """:meth:`sweep` over the existing ``rows``, the obstacles already moved to ``t1``."""
+        ca, cb, ka, kb = ends
         if rows.size == 0 or not (math.isfinite(ca) and math.isfinite(cb)):
             return Sweep(cb, kb, t1, t1 if cb < 0.0 else math.nan)
-        pa = np.asarray(a, dtype=np.float64)
-        pb = np.asarray(b, dtype=np.float64)
-        best, s, k, contact = _sweep(pa, pb, t1 - t0, ca + radius, cb + radius, radius,
-                                     self._true, self.bound_true, rows.astype(np.int64),
-                                     self._solid, SWEEP_TOL_M, 0.01)
+        best, s, k, contact = _sweep(np.asarray(a, dtype=np.float64),
+                                     np.asarray(b, dtype=np.float64), t1 - t0, ca + radius,
+                                     cb + radius, radius, self._true, self.bound_true,
+                                     np.asarray(rows, dtype=np.int64), self._solid,
+                                     SWEEP_TOL_M, 0.01)
         if k < 0:
             k = ka if s == 0.0 else kb
         return Sweep(best - radius, int(k), t0 + s * (t1 - t0),
@@ -392,16 +396,7 @@ class World:
         if last is None:
             return clear, k, env - radius, None
         a, t0, ca, ka = last
-        if not (math.isfinite(ca) and math.isfinite(clear)):
-            return clear, k, env - radius, Sweep(clear, k, t, t if clear < 0.0 else math.nan)
-        best, s, ks, contact = _sweep(np.asarray(a, dtype=np.float64), p, t - t0, ca + radius,
-                                      clear + radius, radius, self._true, self.bound_true,
-                                      rows, self._solid, SWEEP_TOL_M, 0.01)
-        if ks < 0:
-            ks = ka if s == 0.0 else k
-        return clear, k, env - radius, Sweep(
-            best - radius, int(ks), t0 + s * (t - t0),
-            t0 + contact * (t - t0) if contact >= 0.0 else math.nan)
+        return clear, k, env - radius, self._swept(rows, a, p, t0, t, radius, (ca, clear, ka, k))
 
 
 def _stack(obstacles: Sequence[Obstacle], dims: int) -> FloatArray:
