@@ -243,4 +243,5 @@ def _behind_first(edges_idx: list[int], edges: FloatArray, r: FloatArray, vb: Fl
     behind = [float((float(r @ edges[e]) * edges[e] - r) @ vb) < 0.0 for e in edges_idx]
     if sum(behind) != 1:
         return edges_idx
-    return sorted(edges_idx, key=lambda e: not behind[edges_idx.index(e)])
+    return ([e for e, b in zip(edges_idx, behind, strict=True) if b]
+            + [e for e, b in zip(edges_idx, behind, strict=True) if not b])
