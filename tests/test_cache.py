@@ -112,3 +112,38 @@ def test_loading_a_kernel_does_not_import_scipy_linalg() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["True", "False", "5.0", "True"]
+
+
+def test_a_cached_kernel_loads_without_numbas_compiler_set_up() -> None:
+    # fluidnav._quickload: a kernel read from the cache runs without the ~40 modules of
+    # lowering rules numba's target refresh imports; a new kernel still compiles (the compiler
+    # refreshes the target itself), and both give numba's answers
+    code = (
+        "import sys, numpy as np, fluidnav as fn\n"
+        "obs = fn.ObstacleSet.from_obstacles([fn.sphere((20.0, 1.0, 5.0), 3.0)])\n"
+        "u = fn.ubar([0.0, 0.0, 5.0], [50.0, 0.0, 5.0], obs, fn.FlowParams())\n"
+        "u2 = fn.ubar([0.0, 0.0, 5.0], [50.0, 0.0, 5.0], obs, fn.FlowParams())\n"
+        "print('numba.np.arraymath' in sys.modules, 'numba.np.npyimpl' in sys.modules,\n"
+        "      bool(np.all(u == u2)))\n"
+        "from numba import njit\n"
+        "f = njit(lambda a: np.sum(np.sort(a) * 2.0))\n"
+        "print(f(np.array([3.0, 1.0, 2.0])), 'numba.np.arraymath' in sys.modules)\n"
+    )
+    run = [sys.executable, "-c", code]
+    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
+    out = subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False", "True", "12.0", "True"]
+
+
+def test_the_loader_is_left_alone_where_numba_differs() -> None:
+    import types
+
+    from fluidnav._quickload import patch
+
+    class Cache:
+        def load_overload(self, sig: object, target_context: object) -> object:
+            return target_context  # not the loader this was written against
+
+    own = Cache.load_overload
+    assert not patch(types.SimpleNamespace(Cache=Cache))
+    assert Cache.load_overload is own

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 from ._blas import install as _install_blas_check
 from ._cache import drop_stale_kernels as _drop_stale_kernels
 from ._cache import ensure_cache_dir as _ensure_cache_dir
+from ._quickload import install as _install_quickload
 from ._version import __version__
 from .errors import (
     FlowError,
@@ -40,6 +41,7 @@ from .errors import (
 _ensure_cache_dir()  # before any kernel is defined (numba reads NUMBA_CACHE_DIR then)
 _drop_stale_kernels()  # a kernel compiled against another module's old kernel goes
 _install_blas_check()  # numba's target set-up then does not import scipy.linalg
+_install_quickload()  # cached kernels load without setting up numba's compiler
 
 _LAZY: dict[str, str] = {
     # the flow (SPEC 2-4)
