@@ -556,3 +556,25 @@ def test_progress_is_silent_when_nothing_compiles(capsys: pytest.CaptureFixture[
     with cli.shell.progress("simulating") as prog:
         prog(1.0)
     assert capsys.readouterr().err == ""
+
+
+def test_the_console_script_exits_with_the_commands_code_and_complete_files(
+        tmp_path: Path) -> None:
+    # cli.console leaves the process at once after the handlers ran and the output is flushed
+    _real_runner()
+    env = {**os.environ, "FLUIDNAV_DEBUG": ""}
+    console = [sys.executable, "-c", "from fluidnav.cli import console; console()"]
+    out = tmp_path / "run"
+    proc = subprocess.run([*console, "run", "crossing", "--out", str(out), "--no-plot"],
+                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120,
+                          check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("crossing: ")
+    metrics = json.loads((out / "metrics.json").read_text())
+    rows = (out / "trajectory.csv").read_text().splitlines()
+    assert len(rows) == round(metrics["time_s"] / 0.1) + 2  # header + every sample
+    again = subprocess.run([*console, "run", "crossing", "--out", str(out), "--no-plot"],
+                           capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120,
+                           check=False)
+    assert again.returncode == 2 and "--force" in again.stderr and again.stderr.count("\n") == 1
+    assert [ln for ln in (out / "trajectory.csv").read_text().splitlines()] == rows

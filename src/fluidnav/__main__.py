@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .cli import main
+from .cli import console
 
 if __name__ == "__main__":  # pragma: no cover - run as a program
-    main()
+    console()

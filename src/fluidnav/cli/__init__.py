@@ -7,6 +7,6 @@ adds its commands to the app when imported.
 from __future__ import annotations
 
 from . import bench, commands, export, pictures  # noqa: F401  (they register their commands)
-from .shell import CliError, app, main
+from .shell import CliError, app, console, main
 
-__all__ = ["app", "main", "CliError"]
+__all__ = ["app", "main", "console", "CliError"]

@@ -9,7 +9,9 @@ matplotlib) are imported inside the commands, so ``fluidnav --help`` stays fast.
 
 from __future__ import annotations
 
+import atexit
 import functools
+import gc
 import importlib
 import os
 import sys
@@ -392,6 +394,37 @@ def main(argv: list[str] | None = None) -> None:
              "for the traceback)")
         sys.exit(EXIT_BUG)
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def console() -> None:
+    """The ``fluidnav`` console script: :func:`main`, then out of the process at once.
+
+    Python's own exit runs the ``atexit`` handlers, then takes the interpreter down module by
+    module; with numba's compiled code loaded that takes 0.2 to 0.3 s, longer than many a
+    command. Here the handlers run (so temporary directories, worker pools and the like are
+    cleaned up as usual), the output is flushed, and the process ends with the command's exit
+    code. :func:`main` itself is what tests and other programs call.
+    """
+    try:
+        main()
+        code: object = 0
+    except SystemExit as exc:
+        code = exc.code
+    if code is None:
+        status = 0
+    elif isinstance(code, int):
+        status = code
+    else:  # what Python prints for ``sys.exit("message")``
+        print(code, file=sys.stderr)
+        status = 1
+    gc.collect()  # what nothing refers to any more is finalised (and its buffers flushed)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (``| head``): nothing more to say
+            status = status or 120
+    os._exit(status)
 
 
 def _usage_line(exc: UsageError, args: list[str]) -> str:
