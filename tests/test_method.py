@@ -11,7 +11,7 @@ import pytest
 from fluidnav.bench.suite import with_method
 from fluidnav.errors import ScenarioError
 from fluidnav.metrics import episode_metrics
-from fluidnav.scenarios.generate import moving_encounters
+from fluidnav.scenarios.generate import clutter_scenes, moving_encounters
 from fluidnav.scenarios.load import builtin_names, load_builtin
 from fluidnav.sim.config import Scenario, VehicleParams
 from fluidnav.sim.episode import run_episode
@@ -117,14 +117,19 @@ def test_hybrid_never_collides_in_random_encounters_among_rocks(dims: int, count
     assert not failed
 
 
-def test_the_static_part_of_the_turn_check_keeps_this_clear() -> None:
-    """Scene 148 among rocks: the default keeps more than 0.5 m from every solid. Until the
-    pass-behind rule, the turn check's grid without dead astern and the path at the goal, it
-    hit a rock without the static part (static_horizon_s = 0); it no longer does (nor with
-    the paper's edge rule), so that no longer shows the static part necessary here."""
-    sc = with_method(moving_encounters(7, 149, rocks=4)[148], "hybrid")
-    r = run_episode(sc)
-    assert r.status == "reached" and float(np.min(r.clearance)) > 0.5
+def test_the_static_part_of_the_turn_check_keeps_these_clear() -> None:
+    """Dense static clutter (the tests/test_clutter.py scenes, seed 13, 40-60 m), scenes 32, 66
+    and 125: without the turn check's look at the static envelopes (static_horizon_s = 0) the
+    vehicle touches a solid; with it, the default keeps more than 1 m from every solid. (The
+    random encounter among rocks that showed this before, 7/148, no longer needs it since the
+    pass-behind rule, the grid without dead astern and the path at the goal.)"""
+    for index in (32, 66, 125):
+        sc = clutter_scenes(13, 1, first=index, length_m=(40.0, 60.0))[0]
+        cone = replace(sc.planner.cone, static_horizon_s=0.0)
+        off = run_episode(replace(sc, planner=replace(sc.planner, cone=cone)))
+        assert off.status == "collided", index
+        r = run_episode(sc)
+        assert r.status == "reached" and float(np.min(r.clearance)) > 1.0, index
 
 
 def test_the_turn_aware_check_is_what_keeps_these_clear() -> None:
