@@ -18,7 +18,7 @@ KERNEL_NOTE_LINES = 8
 
 FLOORS: dict[str, int] = {
     "errors": 0, "registry": 0, "vehicles.params": 0, "_version": 0, "numbers": 0, "_cache": 0,
-    "_blas": 0, "_quickload": 0,
+    "_blas": 0, "_quickload": 0, "_importhook": 0,
     "geometry": 1,
     "obstacles": 2, "_inputs": 1,
     "flow": 3, "cones": 3,

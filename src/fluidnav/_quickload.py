@@ -8,23 +8,23 @@ and the C helpers the target registers when it is created. :func:`install` puts 
 before Python's own that, when ``numba.core.caching`` is imported, makes its cache start the
 runtime and load, and leaves the refresh to the compiler: numba's compiler refreshes the target
 itself before it compiles anything (``CompilerBase.__init__``), so a kernel missing from the
-cache, or a new signature, compiles as before.
+cache, or a new signature, compiles as before. The finder is :mod:`fluidnav._importhook`'s.
 
 The change applies only where numba's loader is the one this was written against (it refreshes
 the target, then loads under its I/O guard); any other numba is left as it is. Like
-:mod:`fluidnav._blas`, this module imports nothing but :mod:`sys` and :mod:`importlib`.
+:mod:`fluidnav._importhook`, this module imports nothing but :mod:`sys` and :mod:`importlib`.
 """
 
 from __future__ import annotations
 
-import importlib.abc
-import importlib.machinery
-import importlib.util
 import sys
+from collections.abc import Callable
 from types import ModuleType
 from typing import Any
 
-__all__ = ["install"]
+from . import _importhook
+
+__all__ = ["install", "patch"]
 
 TARGET = "numba.core.caching"
 EXPECTED_NAMES = {"refresh", "_guard_against_spurious_io_errors", "_load_overload"}
@@ -51,37 +51,10 @@ def patch(caching: ModuleType) -> bool:
     return True
 
 
-class _Loader(importlib.abc.Loader):
-    """numba's own loader of :data:`TARGET`, the cache patched once it has run."""
-
-    def __init__(self, loader: importlib.abc.Loader) -> None:
-        self.loader = loader
-
-    def __getattr__(self, name: str) -> object:  # get_source, is_package ...: numba's loader's
-        return getattr(self.loader, name)
-
-    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType | None:
-        return self.loader.create_module(spec)
-
-    def exec_module(self, module: ModuleType) -> None:
-        self.loader.exec_module(module)
-        patch(module)
-
-
-class _Finder(importlib.abc.MetaPathFinder):
-    """Finds :data:`TARGET` with :class:`_Loader`, once, then leaves ``sys.meta_path``."""
-
-    def find_spec(self, fullname: str, path: object = None,
-                  target: object = None) -> importlib.machinery.ModuleSpec | None:
-        if fullname != TARGET:
-            return None
-        if self in sys.meta_path:
-            sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(fullname)
-        if spec is None or spec.loader is None:
-            return spec
-        spec.loader = _Loader(spec.loader)
-        return spec
+def _patched_once_run(run: Callable[[], None], module: ModuleType) -> None:
+    """numba's cache module run, then patched."""
+    run()
+    patch(module)
 
 
 def install() -> bool:
@@ -96,7 +69,4 @@ def install() -> bool:
     if TARGET in sys.modules:
         patch(sys.modules[TARGET])
         return False
-    if any(isinstance(f, _Finder) for f in sys.meta_path):
-        return False
-    sys.meta_path.insert(0, _Finder())
-    return True
+    return _importhook.install(TARGET, _patched_once_run)
