@@ -11,7 +11,9 @@ from numba import njit
 from ..flow import FlowParams
 from ..flow.kernel import ubar_point_into
 from ..geometry import FloatArray
+from ..obstacles import C_AXES
 from ..rolling import RollingConfig, RollingOptimizer
+from ..rolling.segment import segment_clear_of, segment_gamma
 from ..vehicles.params import VehicleParams
 from ._common import goal_in_turn_circle
 from .base import Command, Observation, register
@@ -34,7 +36,12 @@ def _lookahead(
         target[i] = position[i]
     h = distance / substeps
     at_goal = False
-    for _ in range(substeps):
+    prev = target.copy()
+    chord = np.empty(d)
+    sa = np.empty(d)
+    sb = np.empty(d)
+    se = np.empty(d)
+    for it in range(substeps):
         n = 0.0
         to_goal = 0.0
         for i in range(d):
@@ -46,7 +53,20 @@ def _lookahead(
             break
         step = min(h, to_goal)
         for i in range(d):
+            prev[i] = target[i]
             target[i] += v[i] / n * step
+        if it > 0 and _chord_cuts(position, target, data, chord, sa, sb, se):
+            # the straight line to this point cuts an envelope the streamline rounds: the
+            # target is the last point seen straight, and the path is the line to it
+            nc = 0.0
+            for i in range(d):
+                target[i] = prev[i]
+                chord[i] = prev[i] - position[i]
+                nc += chord[i] * chord[i]
+            nc = math.sqrt(nc)
+            for i in range(d):
+                direction[i] = chord[i] / nc
+            return
         if step >= to_goal:
             # the target is the goal, where the flow has no direction (0/0 in the attraction:
             # what ubar returns there is rounding): the path arrives along its last step
@@ -57,6 +77,15 @@ def _lookahead(
             break
         ubar_point_into(target, goal, data, prm, v)
     if at_goal:
+        return
+    nc = 0.0
+    for i in range(d):
+        chord[i] = target[i] - position[i]
+        nc += chord[i] * chord[i]
+    nc = math.sqrt(nc)
+    if nc > 1e-9:
+        for i in range(d):
+            direction[i] = chord[i] / nc
         return
     n = 0.0
     for i in range(d):
@@ -72,6 +101,24 @@ def _lookahead(
     ng = math.sqrt(ng)
     for i in range(d):
         direction[i] = (goal[i] - position[i]) / ng if ng > 0 else (1.0 if i == 0 else 0.0)
+
+
+@njit(cache=True)
+def _chord_cuts(p: FloatArray, q: FloatArray, data: FloatArray, chord: FloatArray,
+                sa: FloatArray, sb: FloatArray, se: FloatArray) -> bool:  # pragma: no cover
+    """Whether the straight line from ``p`` to ``q`` enters a row's envelope (``p`` outside)."""
+    d = p.shape[0]
+    for i in range(d):
+        chord[i] = q[i] - p[i]
+    for k in range(data.shape[0]):
+        s2 = 0.0
+        for i in range(d):
+            s2 += data[k, C_AXES + i] ** 2
+        if segment_clear_of(p, chord, data, k, 0.0, 0.0, d, 1.0201 * s2):
+            continue
+        if segment_gamma(p, chord, data, k, 0.0, 0.0, d, sa, sb, se) < 1.0:
+            return True
+    return False
 
 
 def flow_lookahead(
