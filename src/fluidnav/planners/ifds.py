@@ -11,11 +11,10 @@ from numba import njit
 from ..flow import FlowParams
 from ..flow.kernel import ubar_point_into
 from ..geometry import FloatArray
-from ..obstacles import C_AXES
 from ..rolling import RollingConfig, RollingOptimizer
 from ..rolling.segment import segment_clear_of, segment_gamma
 from ..vehicles.params import VehicleParams
-from ._common import goal_in_turn_circle
+from ._common import goal_in_turn_circle, row_bound
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -24,6 +23,9 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["IFDSPlanner", "flow_lookahead"]
 
 
+# The look-ahead's walk (long only by its three ways out: the goal, a stalled flow, a line that
+# would cut an envelope); kept as one loop so that the point reached and its path are read in
+# the order they are made.
 @njit(cache=True)
 def _lookahead(
     position: FloatArray, goal: FloatArray, data: FloatArray, prm: FloatArray,
@@ -35,12 +37,9 @@ def _lookahead(
     for i in range(d):
         target[i] = position[i]
     h = distance / substeps
-    at_goal = False
-    prev = target.copy()
+    prev = np.empty(d)
     chord = np.empty(d)
-    sa = np.empty(d)
-    sb = np.empty(d)
-    se = np.empty(d)
+    scratch = np.empty((3, d))
     for it in range(substeps):
         n = 0.0
         to_goal = 0.0
@@ -55,29 +54,21 @@ def _lookahead(
         for i in range(d):
             prev[i] = target[i]
             target[i] += v[i] / n * step
-        if it > 0 and _chord_cuts(position, target, data, chord, sa, sb, se):
-            # the straight line to this point cuts an envelope the streamline rounds: the
-            # target is the last point seen straight, and the path is the line to it
-            nc = 0.0
+        if it > 0 and _line_enters(position, target, data, chord, scratch):
+            # the streamline rounds an envelope that the straight line to this point would
+            # cut: the target is the last point seen in a straight line
             for i in range(d):
                 target[i] = prev[i]
-                chord[i] = prev[i] - position[i]
-                nc += chord[i] * chord[i]
-            nc = math.sqrt(nc)
-            for i in range(d):
-                direction[i] = chord[i] / nc
-            return
+            break
         if step >= to_goal:
             # the target is the goal, where the flow has no direction (0/0 in the attraction:
             # what ubar returns there is rounding): the path arrives along its last step
             for i in range(d):
                 direction[i] = v[i] / n
                 target[i] = goal[i]
-            at_goal = True
-            break
+            return
         ubar_point_into(target, goal, data, prm, v)
-    if at_goal:
-        return
+    # the path is the straight line to the target (what a line of sight to it flies)
     nc = 0.0
     for i in range(d):
         chord[i] = target[i] - position[i]
@@ -89,11 +80,11 @@ def _lookahead(
         return
     n = 0.0
     for i in range(d):
-        n += v[i] * v[i]
+        n += here[i] * here[i]
     n = math.sqrt(n)
     if n > 1e-12:
         for i in range(d):
-            direction[i] = v[i] / n
+            direction[i] = here[i] / n
         return
     ng = 0.0
     for i in range(d):
@@ -104,19 +95,18 @@ def _lookahead(
 
 
 @njit(cache=True)
-def _chord_cuts(p: FloatArray, q: FloatArray, data: FloatArray, chord: FloatArray,
-                sa: FloatArray, sb: FloatArray, se: FloatArray) -> bool:  # pragma: no cover
-    """Whether the straight line from ``p`` to ``q`` enters a row's envelope (``p`` outside)."""
+def _line_enters(p: FloatArray, q: FloatArray, data: FloatArray, line: FloatArray,
+                 scratch: FloatArray) -> bool:  # pragma: no cover - compiled
+    """Whether the straight line from ``p`` to ``q`` enters a row's envelope, exactly
+    (:func:`~fluidnav.rolling.segment.segment_gamma`; from inside one, by its end)."""
     d = p.shape[0]
     for i in range(d):
-        chord[i] = q[i] - p[i]
+        line[i] = q[i] - p[i]
     for k in range(data.shape[0]):
-        s2 = 0.0
-        for i in range(d):
-            s2 += data[k, C_AXES + i] ** 2
-        if segment_clear_of(p, chord, data, k, 0.0, 0.0, d, 1.0201 * s2):
+        if segment_clear_of(p, line, data, k, 0.0, 0.0, d, row_bound(data, k, d) ** 2 * 1.0201):
             continue
-        if segment_gamma(p, chord, data, k, 0.0, 0.0, d, sa, sb, se) < 1.0:
+        if segment_gamma(p, line, data, k, 0.0, 0.0, d, scratch[0], scratch[1],
+                         scratch[2]) < 1.0:
             return True
     return False
 
@@ -129,14 +119,36 @@ def flow_lookahead(
     distance: float,
     substeps: int = 4,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Follow the flow ``distance`` metres from ``position`` (in ``substeps`` steps).
+    """Follow the flow ``distance`` metres from ``position`` (in ``substeps`` steps), as far as
+    the straight line from ``position`` stays out of every envelope.
+
+    The guidance target is this point, and the path the straight line to it: a line of sight
+    laid through the target along the flow's direction THERE turns the vehicle early onto
+    whatever the streamline does by then. Round a box's corner the flow turns 50 to 60 deg
+    within the 5-m look-ahead, and that line turned the vehicle onto the far face while it was
+    still beside the near one: it cut into the planning envelope (dense clutter,
+    ``benchmarks/bench_clutter.py``'s scenes of 40-60 m: up to 0.46 m of the 1-m margin).
+    For the same reason the walk stops at the last point whose straight line from
+    ``position`` stays out of every envelope (the first step is always taken).
 
     Returns
     -------
     flow : (D,) the flow at ``position``
     target : (D,) the point reached (never beyond the goal)
-    direction : (D,) unit direction of the flow at ``target`` (the path there); where the
-        target is the goal, the direction of the last step onto it
+    direction : (D,) unit direction of the straight line from ``position`` to ``target``;
+        where the target is the goal, the direction of the last step onto it (where there is
+        no line, the flow's direction at ``position``, else the goal's)
+
+    Examples
+    --------
+    >>> from fluidnav.flow import FlowParams
+    >>> from fluidnav.obstacles import ObstacleSet, cuboid
+    >>> box = ObstacleSet.from_obstacles([cuboid((10.0, 0.0, 10.0), (4.0, 4.0, 4.0)).grown(1.5)])
+    >>> p, goal = np.array([13.0, -6.25, 10.0]), np.array([22.0, 4.0, 10.0])
+    >>> prm = FlowParams(speed=1.5, rho0=3.0, sigma0=3.0).array
+    >>> _, target, direction = flow_lookahead(p, goal, box.data, prm, 5.0)
+    >>> round(float(np.linalg.norm(target - p)), 2)  # two of the four steps seen straight
+    2.5
     """
     d = position.shape[0]
     here, target, direction = np.empty(d), np.empty(d), np.empty(d)
