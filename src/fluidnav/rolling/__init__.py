@@ -21,15 +21,9 @@ Prediction
     constant-speed vehicle cannot slow down, and at constant speed such candidates run into the
     envelope and are rejected. A prediction that would pass the goal ends on it.
 
-    With ``turn_limited`` (the default) a cruising step turns towards the flow's direction no
-    faster than the vehicle can: its heading at most ``r_max * step_s`` from the step before's
-    (the first from the vehicle's), its pitch at most ``q_max * step_s`` from it and within
-    ``theta_max``. The path checked is then one the vehicle can fly. Where the flow turns
-    faster than that (at a box's corner, round a plate) a free turn makes every candidate
-    infeasible for the turn alone, the least violation wins whatever its path, and the
-    vehicle, lagging behind the flow, cuts into the planning margin: in dense static clutter
-    (``benchmarks/bench_clutter.py``) by up to 0.46 m of 1 m, while a limited turn that would
-    run into an envelope rejects the candidate.
+    Where the flow turns faster than the vehicle can (round a box's corner) every candidate
+    can be infeasible for the turn alone, and the least violation wins whatever its path;
+    that does not cost the planning margin (:class:`RollingConfig`'s ``step_s``).
 Feasibility
     At every step ``|dpsi| <= r_max * step_s`` and ``|dtheta| <= q_max * step_s`` (the heading
     and pitch of each predicted step against those of the step before; the first against the
@@ -46,9 +40,7 @@ Violation
     ``swept_check`` ``Gamma_k`` is its least value along the step; entering an envelope
     outweighs turning too fast); in
     cruise mode also 1 for each step where the flow vanishes short of the goal (the vehicle
-    cannot stand still). Feasible means a violation of exactly 0. A turn-limited step keeps
-    the rate and pitch limits by construction (only the last step, ending on the goal, can
-    break them).
+    cannot stand still). Feasible means a violation of exactly 0.
 Cost
     Predicted path length + ``||P_N - G||`` + ``smoothness_weight * sum(|dpsi| + |dtheta|)``.
 

@@ -35,18 +35,17 @@ class RollingConfig:
         step cannot jump over one, and the per-step turn limit ``r_max * step_s`` (15 deg) is
         coarse enough to be meaningful for a 1-s Euler step. A smaller step costs
         proportionally more steps for the same look-ahead. In dense static clutter
-        (``benchmarks/bench_clutter.py``'s scenes, 300 of 40-60 m, seed 13) 6 scenes lose up
-        to 0.46 m of the 1-m planning margin (all reached); ``step_s=0.5, horizon_steps=20``
-        kept all but 0.02 m of it, but made the vehicle circle its goal in 1 of 300 random
-        encounters. The gap between the step ends is not the cause: checked all along each
-        step (``swept_check``) 4 still do, the worst by the
-        same 0.46 m. In the worst (scene 30, a
-        rotated cuboid) every candidate's prediction turns faster than the vehicle can where
-        the flow rounds the box's corner, 4 to 8 steps ahead, so for 18 s no candidate is
-        feasible, the least violation wins whatever its path, and the vehicle, lagging behind
-        the flow, flies 0.96 m into the planning envelope. A prediction that turns no faster
-        than the vehicle (tried, not kept) fixed that scene but made it worse elsewhere: 15 of
-        the 300 below 0.97 m and one collision.
+        (``benchmarks/bench_clutter.py``'s scenes, 300 of 40-60 m, seed 13) every candidate's
+        prediction is often infeasible for 10-20 s at a time, because the flow rounds a box's
+        corner faster than the vehicle can turn (4 to 8 steps ahead), and the least violation
+        wins. That is not what cost 6 of those scenes up to 0.46 m of the 1-m planning margin:
+        the guidance's line of sight, laid along the flow's direction 5 m on, turned the
+        vehicle round the corner early (:func:`fluidnav.planners.ifds.flow_lookahead`). With
+        the line of sight along the straight line to the target all 300 keep the margin to
+        within 0.04 m, the step unchanged. (Tried before that was found: ``step_s=0.5,
+        horizon_steps=20`` kept it, but made the vehicle circle its goal in 1 of 300 random
+        encounters; a prediction that turns no faster than the vehicle fixed the worst scene
+        and lost more elsewhere.)
     rho0_bounds, sigma0_bounds : (float, float)
         Bounds of the repulsive and tangential coefficients (0 < low <= high).
     theta_bounds : (float, float)
@@ -68,10 +67,10 @@ class RollingConfig:
     swept_check : bool
         Check ``Gamma >= 1`` all along each straight predicted step, the obstacles moving over
         it (:mod:`fluidnav.rolling.segment`: exact, no sampling), instead of at the step ends
-        only (the default). Off by default: in dense static clutter it did not keep the
-        margin the end-only check loses (``benchmarks/bench_clutter.py``, 300 scenes of
-        40-60 m: least envelope clearance 0.54 m with it as without it), whose cause is not
-        the gap between samples (see ``step_s``).
+        only (the default). Off by default: in dense static clutter it changed nothing
+        (``benchmarks/bench_clutter.py``, 300 scenes of 40-60 m: least envelope clearance
+        0.54 m with it as without it, before the guidance was found to lose the margin; see
+        ``step_s``).
     cull_margin_m : float or None
         Obstacles farther than ``N * step_s * U + cull_margin_m`` over the whole horizon are left
         out of the predicted flow; None keeps all. The default 30 m (45 m in all at 1.5 m/s)
