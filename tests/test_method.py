@@ -55,16 +55,13 @@ def test_standing_point_stalls_with_fixed_coefficients_and_passes_with_rolling()
         assert float(np.min(r.clearance)) > 0
 
 
-def test_sudden_obstacle_is_passed_with_the_margin_with_or_without_the_optimiser() -> None:
-    # Until issue 13's look-ahead (the path the straight line to the target, the target seen in
-    # a straight line) the fixed coefficients collided here (-0.02 m) and the optimiser passed
-    # at 0.04 m: the line of sight laid along the flow 5 m on turned the vehicle into the
-    # sphere's envelope; the collision was the guidance's, not the fixed coefficients'.
+def test_sudden_obstacle_needs_the_rolling_optimiser() -> None:
     sc = load_builtin("sudden").scenario
-    for method in ("ifds", "hybrid"):
-        m = episode_metrics(run_episode(with_method(sc, method)))
-        assert m["status"] == "reached", method
-        assert m["min_clearance_m"] > 0.95 * sc.planner.safety_margin_m, method
+    fixed = episode_metrics(run_episode(with_method(sc, "ifds")))
+    assert fixed["status"] == "collided"
+    full = episode_metrics(run_episode(with_method(sc, "hybrid")))
+    assert full["status"] == "reached"
+    assert full["min_clearance_m"] > 0
 
 
 def _encounter(scenario: Scenario) -> tuple[str, float]:

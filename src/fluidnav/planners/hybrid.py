@@ -84,6 +84,12 @@ class HybridOptions:
         "doc": "Time without progress towards the goal (1 m nearer than ever) after which the "
         "planner seeks a way out of the pocket the flow is caught in, s (0: never).",
         "ge": 0, "le": 1e4})
+    straight_target: bool = field(default=False, metadata={
+        "doc": "Hand the line of sight the straight line to the flow's look-ahead target, the "
+        "target the farthest look-ahead point seen in a straight line without crossing an "
+        "envelope, instead of the flow's direction at the target (issue 13: keeps the planning "
+        "margin round boxes' corners in dense clutter; off by default: 1 of the standard "
+        "suite's 2 400 hybrid episodes then collides)."})
 
 
 @register("hybrid")
@@ -152,9 +158,11 @@ class HybridPlanner:
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> HybridPlanner:
         """The flow planner of the scenario, wrapped by its cone layer, for its vehicle."""
-        return cls(IFDSPlanner.from_scenario(scenario), scenario.planner.cone,
-                   vehicle=scenario.vehicle, options=opts if isinstance(
-                       opts := scenario.planner.options, HybridOptions) else None,
+        opts = scenario.planner.options
+        options = opts if isinstance(opts, HybridOptions) else None
+        base = IFDSPlanner.from_scenario(scenario)
+        base.straight_target = options is not None and options.straight_target
+        return cls(base, scenario.planner.cone, vehicle=scenario.vehicle, options=options,
                    depth_limits=scenario.depth_limits_m)
 
     def _bounding_radius(self, axes: np.ndarray, exps: np.ndarray) -> float:
@@ -428,7 +436,8 @@ class HybridPlanner:
         guide = p + aim * (self.vehicle.speed_mps * self.cone.lookahead_s)
         static = np.ascontiguousarray(oset.data[~np.any(oset.velocities != 0.0, axis=1)])
         flow, target, path_dir = flow_lookahead(p, guide, static, params.array,
-                                                self.lookahead_m)
+                                                self.lookahead_m,
+                                                straight=self.options.straight_target)
         fn = float(np.linalg.norm(flow))
         direction = flow / fn if fn > 1e-9 * self.vehicle.speed_mps else aim
         return direction, target, path_dir

@@ -30,6 +30,7 @@ __all__ = ["IFDSPlanner", "flow_lookahead"]
 def _lookahead(
     position: FloatArray, goal: FloatArray, data: FloatArray, prm: FloatArray,
     distance: float, substeps: int, here: FloatArray, target: FloatArray, direction: FloatArray,
+    straight: bool,
 ) -> None:  # pragma: no cover - compiled
     d = position.shape[0]
     ubar_point_into(position, goal, data, prm, here)
@@ -54,7 +55,7 @@ def _lookahead(
         for i in range(d):
             prev[i] = target[i]
             target[i] += v[i] / n * step
-        if it > 0 and _line_enters(position, target, data, chord, scratch):
+        if straight and it > 0 and _line_enters(position, target, data, chord, scratch):
             # the streamline rounds an envelope that the straight line to this point would
             # cut: the target is the last point seen in a straight line
             for i in range(d):
@@ -68,23 +69,27 @@ def _lookahead(
                 target[i] = goal[i]
             return
         ubar_point_into(target, goal, data, prm, v)
-    # the path is the straight line to the target (what a line of sight to it flies)
-    nc = 0.0
-    for i in range(d):
-        chord[i] = target[i] - position[i]
-        nc += chord[i] * chord[i]
-    nc = math.sqrt(nc)
-    if nc > 1e-9:
+    if straight:
+        # the path is the straight line to the target (what a line of sight to it flies)
+        nc = 0.0
         for i in range(d):
-            direction[i] = chord[i] / nc
-        return
+            chord[i] = target[i] - position[i]
+            nc += chord[i] * chord[i]
+        nc = math.sqrt(nc)
+        if nc > 1e-9:
+            for i in range(d):
+                direction[i] = chord[i] / nc
+            return
+        for i in range(d):
+            v[i] = here[i]
+    # the path is the flow's direction at the target
     n = 0.0
     for i in range(d):
-        n += here[i] * here[i]
+        n += v[i] * v[i]
     n = math.sqrt(n)
     if n > 1e-12:
         for i in range(d):
-            direction[i] = here[i] / n
+            direction[i] = v[i] / n
         return
     ng = 0.0
     for i in range(d):
@@ -118,26 +123,29 @@ def flow_lookahead(
     prm: FloatArray,
     distance: float,
     substeps: int = 4,
+    *,
+    straight: bool = False,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Follow the flow ``distance`` metres from ``position`` (in ``substeps`` steps), as far as
-    the straight line from ``position`` stays out of every envelope.
+    """Follow the flow ``distance`` metres from ``position`` (in ``substeps`` steps).
 
-    The guidance target is this point, and the path the straight line to it: a line of sight
+    The guidance target is the point reached, and the path handed to the line of sight the
+    flow's direction there. With ``straight`` the path is the straight line from ``position``
+    to the target instead, and the walk stops at the last point whose straight line from
+    ``position`` stays out of every envelope (the first step is always taken): a line of sight
     laid through the target along the flow's direction THERE turns the vehicle early onto
     whatever the streamline does by then. Round a box's corner the flow turns 50 to 60 deg
     within the 5-m look-ahead, and that line turned the vehicle onto the far face while it was
     still beside the near one: it cut into the planning envelope (dense clutter,
-    ``benchmarks/bench_clutter.py``'s scenes of 40-60 m: up to 0.46 m of the 1-m margin).
-    For the same reason the walk stops at the last point whose straight line from
-    ``position`` stays out of every envelope (the first step is always taken).
+    ``benchmarks/bench_clutter.py``'s scenes of 40-60 m: up to 0.46 m of the 1-m margin;
+    ``planner.options.straight_target`` of the hybrid planner).
 
     Returns
     -------
     flow : (D,) the flow at ``position``
     target : (D,) the point reached (never beyond the goal)
-    direction : (D,) unit direction of the straight line from ``position`` to ``target``;
-        where the target is the goal, the direction of the last step onto it (where there is
-        no line, the flow's direction at ``position``, else the goal's)
+    direction : (D,) unit direction of the flow at ``target`` (with ``straight``, of the
+        straight line from ``position`` to ``target``); where the target is the goal, the
+        direction of the last step onto it
 
     Examples
     --------
@@ -146,14 +154,15 @@ def flow_lookahead(
     >>> box = ObstacleSet.from_obstacles([cuboid((10.0, 0.0, 10.0), (4.0, 4.0, 4.0)).grown(1.5)])
     >>> p, goal = np.array([13.0, -6.25, 10.0]), np.array([22.0, 4.0, 10.0])
     >>> prm = FlowParams(speed=1.5, rho0=3.0, sigma0=3.0).array
-    >>> _, target, direction = flow_lookahead(p, goal, box.data, prm, 5.0)
-    >>> round(float(np.linalg.norm(target - p)), 2)  # two of the four steps seen straight
+    >>> _, far, _ = flow_lookahead(p, goal, box.data, prm, 5.0)
+    >>> _, near, _ = flow_lookahead(p, goal, box.data, prm, 5.0, straight=True)
+    >>> round(float(np.linalg.norm(near - p)), 2)  # two of the four steps seen straight
     2.5
     """
     d = position.shape[0]
     here, target, direction = np.empty(d), np.empty(d), np.empty(d)
     _lookahead(position, goal, data, prm, float(distance), int(substeps), here, target,
-               direction)
+               direction, bool(straight))
     return here, target, direction
 
 
@@ -174,6 +183,9 @@ class IFDSPlanner:
     vehicle : VehicleParams, optional
         The vehicle's limits, for the rolling optimiser and the turning circle.
     depth_limits : (min, max) or None
+    straight_target : bool
+        The path handed to the line of sight is the straight line to the target, the target
+        seen in a straight line (:func:`flow_lookahead`'s ``straight``); off by default.
     """
 
     name = "ifds"
@@ -187,8 +199,10 @@ class IFDSPlanner:
         rolling: RollingConfig | None = None,
         vehicle: VehicleParams | None = None,
         depth_limits: tuple[float, float] | None = None,
+        straight_target: bool = False,
     ) -> None:
         self.flow = flow
+        self.straight_target = bool(straight_target)
         self.dims = dims
         self.lookahead_m = lookahead_m
         self.vehicle = vehicle if vehicle is not None else VehicleParams()
@@ -235,7 +249,7 @@ class IFDSPlanner:
         data = np.ascontiguousarray(ob.obstacles.data)
         flow, target, path_dir = flow_lookahead(
             np.asarray(ob.position, dtype=np.float64), np.asarray(ob.goal, dtype=np.float64),
-            data, params.array, self.lookahead_m,
+            data, params.array, self.lookahead_m, straight=self.straight_target,
         )
         n = float(np.linalg.norm(flow))
         if n > 1e-9 * ob.speed:

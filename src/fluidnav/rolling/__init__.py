@@ -23,7 +23,7 @@ Prediction
 
     Where the flow turns faster than the vehicle can (round a box's corner) every candidate
     can be infeasible for the turn alone, and the least violation wins whatever its path;
-    that does not cost the planning margin (:class:`RollingConfig`'s ``step_s``).
+    that is not what costs the planning margin (:class:`RollingConfig`'s ``step_s``).
 Feasibility
     At every step ``|dpsi| <= r_max * step_s`` and ``|dtheta| <= q_max * step_s`` (the heading
     and pitch of each predicted step against those of the step before; the first against the

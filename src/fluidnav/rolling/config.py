@@ -38,11 +38,12 @@ class RollingConfig:
         (``benchmarks/bench_clutter.py``'s scenes, 300 of 40-60 m, seed 13) every candidate's
         prediction is often infeasible for 10-20 s at a time, because the flow rounds a box's
         corner faster than the vehicle can turn (4 to 8 steps ahead), and the least violation
-        wins. That is not what cost 6 of those scenes up to 0.46 m of the 1-m planning margin:
-        the guidance's line of sight, laid along the flow's direction 5 m on, turned the
+        wins. That is not what costs 6 of those scenes up to 0.46 m of the 1-m planning margin:
+        the guidance's line of sight, laid along the flow's direction 5 m on, turns the
         vehicle round the corner early (:func:`fluidnav.planners.ifds.flow_lookahead`). With
-        the line of sight along the straight line to the target all 300 keep the margin to
-        within 0.04 m, the step unchanged. (Tried before that was found: ``step_s=0.5,
+        the line of sight along the straight line to the target (the hybrid planner's
+        ``straight_target`` option) all 300 keep the margin to within 0.04 m, the step
+        unchanged. (Tried before that was found: ``step_s=0.5,
         horizon_steps=20`` kept it, but made the vehicle circle its goal in 1 of 300 random
         encounters; a prediction that turns no faster than the vehicle fixed the worst scene
         and lost more elsewhere.)
