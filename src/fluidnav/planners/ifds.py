@@ -12,8 +12,9 @@ from ..flow import FlowParams
 from ..flow.kernel import ubar_point_into
 from ..geometry import FloatArray
 from ..rolling import RollingConfig, RollingOptimizer
+from ..rolling.segment import segment_clear_of, segment_gamma
 from ..vehicles.params import VehicleParams
-from ._common import goal_in_turn_circle
+from ._common import goal_in_turn_circle, row_bound
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -22,10 +23,14 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["IFDSPlanner", "flow_lookahead"]
 
 
+# The look-ahead's walk (long only by its three ways out: the goal, a stalled flow, a line that
+# would cut an envelope); kept as one loop so that the point reached and its path are read in
+# the order they are made.
 @njit(cache=True)
 def _lookahead(
     position: FloatArray, goal: FloatArray, data: FloatArray, prm: FloatArray,
     distance: float, substeps: int, here: FloatArray, target: FloatArray, direction: FloatArray,
+    straight: bool,
 ) -> None:  # pragma: no cover - compiled
     d = position.shape[0]
     ubar_point_into(position, goal, data, prm, here)
@@ -33,8 +38,10 @@ def _lookahead(
     for i in range(d):
         target[i] = position[i]
     h = distance / substeps
-    at_goal = False
-    for _ in range(substeps):
+    prev = np.empty(d)
+    chord = np.empty(d)
+    scratch = np.empty((3, d))
+    for it in range(substeps):
         n = 0.0
         to_goal = 0.0
         for i in range(d):
@@ -46,18 +53,36 @@ def _lookahead(
             break
         step = min(h, to_goal)
         for i in range(d):
+            prev[i] = target[i]
             target[i] += v[i] / n * step
+        if straight and it > 0 and _line_enters(position, target, data, chord, scratch):
+            # the streamline rounds an envelope that the straight line to this point would
+            # cut: the target is the last point seen in a straight line
+            for i in range(d):
+                target[i] = prev[i]
+            break
         if step >= to_goal:
             # the target is the goal, where the flow has no direction (0/0 in the attraction:
             # what ubar returns there is rounding): the path arrives along its last step
             for i in range(d):
                 direction[i] = v[i] / n
                 target[i] = goal[i]
-            at_goal = True
-            break
+            return
         ubar_point_into(target, goal, data, prm, v)
-    if at_goal:
-        return
+    if straight:
+        # the path is the straight line to the target (what a line of sight to it flies)
+        nc = 0.0
+        for i in range(d):
+            chord[i] = target[i] - position[i]
+            nc += chord[i] * chord[i]
+        nc = math.sqrt(nc)
+        if nc > 1e-9:
+            for i in range(d):
+                direction[i] = chord[i] / nc
+            return
+        for i in range(d):
+            v[i] = here[i]
+    # the path is the flow's direction at the target
     n = 0.0
     for i in range(d):
         n += v[i] * v[i]
@@ -74,6 +99,23 @@ def _lookahead(
         direction[i] = (goal[i] - position[i]) / ng if ng > 0 else (1.0 if i == 0 else 0.0)
 
 
+@njit(cache=True)
+def _line_enters(p: FloatArray, q: FloatArray, data: FloatArray, line: FloatArray,
+                 scratch: FloatArray) -> bool:  # pragma: no cover - compiled
+    """Whether the straight line from ``p`` to ``q`` enters a row's envelope, exactly
+    (:func:`~fluidnav.rolling.segment.segment_gamma`; from inside one, by its end)."""
+    d = p.shape[0]
+    for i in range(d):
+        line[i] = q[i] - p[i]
+    for k in range(data.shape[0]):
+        if segment_clear_of(p, line, data, k, 0.0, 0.0, d, row_bound(data, k, d) ** 2 * 1.0201):
+            continue
+        if segment_gamma(p, line, data, k, 0.0, 0.0, d, scratch[0], scratch[1],
+                         scratch[2]) < 1.0:
+            return True
+    return False
+
+
 def flow_lookahead(
     position: FloatArray,
     goal: FloatArray,
@@ -81,20 +123,46 @@ def flow_lookahead(
     prm: FloatArray,
     distance: float,
     substeps: int = 4,
+    *,
+    straight: bool = False,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Follow the flow ``distance`` metres from ``position`` (in ``substeps`` steps).
+
+    The guidance target is the point reached, and the path handed to the line of sight the
+    flow's direction there. With ``straight`` the path is the straight line from ``position``
+    to the target instead, and the walk stops at the last point whose straight line from
+    ``position`` stays out of every envelope (the first step is always taken): a line of sight
+    laid through the target along the flow's direction THERE turns the vehicle early onto
+    whatever the streamline does by then. Round a box's corner the flow turns 50 to 60 deg
+    within the 5-m look-ahead, and that line turned the vehicle onto the far face while it was
+    still beside the near one: it cut into the planning envelope (dense clutter,
+    ``benchmarks/bench_clutter.py``'s scenes of 40-60 m: up to 0.46 m of the 1-m margin;
+    ``planner.options.straight_target`` of the hybrid planner).
 
     Returns
     -------
     flow : (D,) the flow at ``position``
     target : (D,) the point reached (never beyond the goal)
-    direction : (D,) unit direction of the flow at ``target`` (the path there); where the
-        target is the goal, the direction of the last step onto it
+    direction : (D,) unit direction of the flow at ``target`` (with ``straight``, of the
+        straight line from ``position`` to ``target``); where the target is the goal, the
+        direction of the last step onto it
+
+    Examples
+    --------
+    >>> from fluidnav.flow import FlowParams
+    >>> from fluidnav.obstacles import ObstacleSet, cuboid
+    >>> box = ObstacleSet.from_obstacles([cuboid((10.0, 0.0, 10.0), (4.0, 4.0, 4.0)).grown(1.5)])
+    >>> p, goal = np.array([13.0, -6.25, 10.0]), np.array([22.0, 4.0, 10.0])
+    >>> prm = FlowParams(speed=1.5, rho0=3.0, sigma0=3.0).array
+    >>> _, far, _ = flow_lookahead(p, goal, box.data, prm, 5.0)
+    >>> _, near, _ = flow_lookahead(p, goal, box.data, prm, 5.0, straight=True)
+    >>> round(float(np.linalg.norm(near - p)), 2)  # two of the four steps seen straight
+    2.5
     """
     d = position.shape[0]
     here, target, direction = np.empty(d), np.empty(d), np.empty(d)
     _lookahead(position, goal, data, prm, float(distance), int(substeps), here, target,
-               direction)
+               direction, bool(straight))
     return here, target, direction
 
 
@@ -115,6 +183,9 @@ class IFDSPlanner:
     vehicle : VehicleParams, optional
         The vehicle's limits, for the rolling optimiser and the turning circle.
     depth_limits : (min, max) or None
+    straight_target : bool
+        The path handed to the line of sight is the straight line to the target, the target
+        seen in a straight line (:func:`flow_lookahead`'s ``straight``); off by default.
     """
 
     name = "ifds"
@@ -128,8 +199,10 @@ class IFDSPlanner:
         rolling: RollingConfig | None = None,
         vehicle: VehicleParams | None = None,
         depth_limits: tuple[float, float] | None = None,
+        straight_target: bool = False,
     ) -> None:
         self.flow = flow
+        self.straight_target = bool(straight_target)
         self.dims = dims
         self.lookahead_m = lookahead_m
         self.vehicle = vehicle if vehicle is not None else VehicleParams()
@@ -176,7 +249,7 @@ class IFDSPlanner:
         data = np.ascontiguousarray(ob.obstacles.data)
         flow, target, path_dir = flow_lookahead(
             np.asarray(ob.position, dtype=np.float64), np.asarray(ob.goal, dtype=np.float64),
-            data, params.array, self.lookahead_m,
+            data, params.array, self.lookahead_m, straight=self.straight_target,
         )
         n = float(np.linalg.norm(flow))
         if n > 1e-9 * ob.speed:
