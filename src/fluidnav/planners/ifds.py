@@ -12,9 +12,9 @@ from ..flow import FlowParams
 from ..flow.kernel import ubar_point_into
 from ..geometry import FloatArray
 from ..rolling import RollingConfig, RollingOptimizer
-from ..rolling.segment import segment_clear_of, segment_gamma
+from ..rolling.segment import far_squared, segment_clear_of, segment_gamma
 from ..vehicles.params import VehicleParams
-from ._common import goal_in_turn_circle, row_bound
+from ._common import goal_in_turn_circle
 from .base import Command, Observation, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -41,6 +41,7 @@ def _lookahead(
     prev = np.empty(d)
     chord = np.empty(d)
     scratch = np.empty((3, d))
+    far2 = far_squared(data, d) if straight else np.empty(0)
     for it in range(substeps):
         n = 0.0
         to_goal = 0.0
@@ -55,7 +56,7 @@ def _lookahead(
         for i in range(d):
             prev[i] = target[i]
             target[i] += v[i] / n * step
-        if straight and it > 0 and _line_enters(position, target, data, chord, scratch):
+        if straight and it > 0 and _line_enters(position, target, data, far2, chord, scratch):
             # the streamline rounds an envelope that the straight line to this point would
             # cut: the target is the last point seen in a straight line
             for i in range(d):
@@ -70,19 +71,15 @@ def _lookahead(
             return
         ubar_point_into(target, goal, data, prm, v)
     if straight:
-        # the path is the straight line to the target (what a line of sight to it flies)
+        # the path is the straight line to the target (what a line of sight to it flies), or
+        # the flow here where the target is where the vehicle is
         nc = 0.0
         for i in range(d):
             chord[i] = target[i] - position[i]
             nc += chord[i] * chord[i]
-        nc = math.sqrt(nc)
-        if nc > 1e-9:
-            for i in range(d):
-                direction[i] = chord[i] / nc
-            return
         for i in range(d):
-            v[i] = here[i]
-    # the path is the flow's direction at the target
+            v[i] = chord[i] if math.sqrt(nc) > 1e-9 else here[i]
+    # the path is the direction of v: the flow's at the target, or the line's
     n = 0.0
     for i in range(d):
         n += v[i] * v[i]
@@ -100,15 +97,16 @@ def _lookahead(
 
 
 @njit(cache=True)
-def _line_enters(p: FloatArray, q: FloatArray, data: FloatArray, line: FloatArray,
-                 scratch: FloatArray) -> bool:  # pragma: no cover - compiled
+def _line_enters(p: FloatArray, q: FloatArray, data: FloatArray, far2: FloatArray,
+                 line: FloatArray, scratch: FloatArray) -> bool:  # pragma: no cover - compiled
     """Whether the straight line from ``p`` to ``q`` enters a row's envelope, exactly
-    (:func:`~fluidnav.rolling.segment.segment_gamma`; from inside one, by its end)."""
+    (:func:`~fluidnav.rolling.segment.segment_gamma`; from inside one, by its end); ``far2``
+    is :func:`~fluidnav.rolling.segment.far_squared` of ``data``."""
     d = p.shape[0]
     for i in range(d):
         line[i] = q[i] - p[i]
     for k in range(data.shape[0]):
-        if segment_clear_of(p, line, data, k, 0.0, 0.0, d, row_bound(data, k, d) ** 2 * 1.0201):
+        if segment_clear_of(p, line, data, k, 0.0, 0.0, d, far2[k]):
             continue
         if segment_gamma(p, line, data, k, 0.0, 0.0, d, scratch[0], scratch[1],
                          scratch[2]) < 1.0:

@@ -31,7 +31,7 @@ from ..obstacles import (
     gamma_row,
 )
 from .config import TWO_PI
-from .segment import segment_clear_of, segment_gamma
+from .segment import far_squared, segment_clear_of, segment_gamma
 
 W_ENVELOPE = 10.0  # weight of an envelope deficit (1 - Gamma) in the violation
 
@@ -154,7 +154,7 @@ def _evaluate_moved(
     speed = prm0[P_U]
     prm = prm0.copy()
     scr = ubar_scratch(n_flow, d)  # the flow's scratch, once for every step of every candidate
-    far2 = _far_squared(obs, d)
+    far2 = far_squared(obs, d)
     v = np.empty(d)
     pos = np.empty(d)
     start = np.empty(d)
@@ -305,24 +305,6 @@ def _evaluate_moved(
         if vio <= 0.0 and cost[c] < bound:
             bound = cost[c]
     return bound
-
-
-@njit(cache=True)
-def _far_squared(obs: FloatArray, d: int) -> FloatArray:  # pragma: no cover - compiled
-    """``(1.01 ||s_k||)^2`` for every row: farther from its centre, Gamma_k > 1.
-
-    In the obstacle's frame ``||x|| > 1.01 ||s||`` puts some ``|x_i| > 1.01 s_i`` (the
-    rotation keeps the length to rounding, far inside the 1 %), so the term
-    ``|x_i / s_i|^(2 e_i)`` alone is above 1 (1 for ``e_i = 0``, as is each term then) and
-    the check ``Gamma < 1`` cannot hold: skipping it leaves every violation as it was.
-    """
-    out = np.empty(obs.shape[0])
-    for k in range(obs.shape[0]):
-        s2 = 0.0
-        for i in range(d):
-            s2 += obs[k, C_AXES + i] * obs[k, C_AXES + i]
-        out[k] = 1.0201 * s2
-    return out
 
 
 @njit(cache=True, inline="always")

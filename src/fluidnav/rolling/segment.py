@@ -13,6 +13,7 @@ minimiser), so the test is exact for the straight segment the prediction flies: 
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from ..geometry import FloatArray
@@ -43,12 +44,31 @@ def _gamma_slope(a: FloatArray, b: FloatArray, e2: FloatArray, f: float, d: int
 
 
 @njit(cache=True)
+def far_squared(obs: FloatArray, d: int) -> FloatArray:  # pragma: no cover - compiled
+    """``(1.01 ||s_k||)^2`` for every row: farther from its centre, Gamma_k > 1.
+
+    In the obstacle's frame ``||x|| > 1.01 ||s||`` puts some ``|x_i| > 1.01 s_i`` (the
+    rotation keeps the length to rounding, far inside the 1 %), so the term
+    ``|x_i / s_i|^(2 e_i)`` alone is above 1 (1 for ``e_i = 0``, as is each term then) and
+    the check ``Gamma < 1`` cannot hold: skipping it leaves every violation as it was.
+    """
+    out = np.empty(obs.shape[0])
+    for k in range(obs.shape[0]):
+        s2 = 0.0
+        for i in range(d):
+            s2 += obs[k, C_AXES + i] * obs[k, C_AXES + i]
+        out[k] = 1.0201 * s2
+    return out
+
+
+@njit(cache=True)
 def segment_clear_of(
     start: FloatArray, v: FloatArray, obs: FloatArray, k: int, t: float, dt: float, d: int,
     far2: float,
 ) -> bool:  # pragma: no cover - compiled
     """Whether the step from ``start`` by ``v`` over ``[t, t + dt]`` stays farther than
-    ``sqrt(far2)`` from row ``k``'s moving centre (then ``Gamma > 1`` all along it)."""
+    ``sqrt(far2)`` from row ``k``'s moving centre (with ``far2`` the row's
+    :func:`far_squared`, ``Gamma > 1`` all along it)."""
     q0 = 0.0
     qw = 0.0
     ww = 0.0
