@@ -454,3 +454,18 @@ def test_rotation_matrix_is_a_rotation() -> None:
     r = rotation_matrix(0.3, -0.7, 1.9)
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-15)
     assert np.linalg.det(r) == pytest.approx(1.0)
+
+
+def test_grown_semi_axes_remembers_a_growth_and_hands_out_copies() -> None:
+    # a scenario's checks and its world grow each obstacle by the same distance: the second
+    # asks the first's answer, and changing an answer changes nothing remembered
+    from fluidnav.geometry import growth
+
+    axes, exps = np.array([2.6, 2.07, 2.89]), np.array([1.0, 1.0, 1.0])
+    first = growth.grown_semi_axes(axes, exps, 1.5)
+    assert (axes.tobytes(), exps.tobytes(), 1.5) in growth._GROWN
+    first[0] = -1.0
+    again = growth.grown_semi_axes(axes, exps, 1.5)
+    assert again[0] > 2.6 + 1.5 and again is not first
+    growth._GROWN.clear()
+    assert growth.grown_semi_axes(axes, exps, 1.5).tolist() == again.tolist()

@@ -186,6 +186,37 @@ def test_number_texts_writes_each_value_as_number_text(xs: list[float]) -> None:
     assert numbers.number_texts(xs) == [numbers.number_text(x) for x in xs]
 
 
+_cell_values = (st.floats() | st.integers(-10**13, 10**13).map(float)
+                | st.tuples(st.floats(-1e6, 1e6), st.integers(0, 13)).map(lambda a: round(*a))
+                | st.sampled_from([-0.0, 1e-4, 9.99999999999995e-5, 999999999999.4,
+                                   999999999999.6, 7.000000000005, 2.9999999999999996]))
+
+
+@settings(max_examples=1000, deadline=None)
+@given(st.integers(1, 6).flatmap(lambda n: st.lists(
+    st.lists(_cell_values, min_size=n, max_size=n)
+    | st.lists(st.text("ab,\"", min_size=1, max_size=3), min_size=n, max_size=n),
+    min_size=1, max_size=5)))
+def test_number_rows_writes_each_row_as_its_cells_number_texts(columns: list[list]) -> None:
+    # the table writer formats a row in one operation and rewrites only the cells the format
+    # may write differently (whole numbers, exponents, -0, inf, NaN): the same text
+    texts = [c if isinstance(c[0], str) else numbers.number_texts(c) for c in columns]
+    assert numbers.number_rows(columns) == [",".join(r) for r in zip(*texts, strict=True)]
+
+
+def test_number_rows_on_long_columns_of_whole_numbers_and_some_noise() -> None:
+    # a column mostly of whole numbers is written cell by cell, a few in another row by row,
+    # a column of one value once
+    rng = np.random.default_rng(3)
+    t = 0.02 * np.arange(2000)
+    noisy = rng.standard_normal(2000) * 40.0
+    noisy[::97] = np.round(noisy[::97])
+    whole = np.round(rng.uniform(0, 1525, 2000))
+    cols = [t, noisy, whole, np.full(2000, 20.0), np.full(2000, -0.0), ["track"] * 2000]
+    texts = [numbers.number_texts(c) for c in cols[:5]] + [cols[5]]
+    assert numbers.number_rows(cols) == [",".join(r) for r in zip(*texts, strict=True)]
+
+
 def test_the_run_files_hold_no_float_noise(tmp_path: Path, run3: EpisodeResult) -> None:
     from fluidnav.metrics import episode_metrics
 

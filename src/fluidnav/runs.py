@@ -39,14 +39,14 @@ import io
 import json
 import math
 import shutil
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import FluidnavError, OutputError, ScenarioError
-from .numbers import clean_float, number_text, number_texts
+from .numbers import clean_float, number_rows, number_text, number_texts
 from .outdir import (  # noqa: F401  (re-exported: the run directory in one place)
     MARKER,
     _atomic_write,
@@ -106,17 +106,24 @@ OBSTACLE_COLUMNS = ("t_s", "obstacle", "x_m", "y_m", "z_m")
 
 def _csv_text(header: Iterable[str], columns: list[list[str]]) -> str:
     """CSV text of a header and columns of cells (each column a list of strings)."""
+    return _csv_rows(header, list(map(",".join, zip(*columns, strict=True))), columns)
+
+
+def _csv_rows(header: Iterable[str], rows: list[str],
+              columns: Sequence[Sequence[Any]]) -> str:
+    """CSV text of a header and ``rows``, the cells of ``columns`` joined by commas (what
+    :func:`~fluidnav.numbers.number_rows` gives)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(tuple(header))
-    rows = list(map(",".join, zip(*columns, strict=True)))
     body = "\n".join(rows) + "\n" if rows else ""
     # the csv module quotes only a cell holding a comma, a quote or a line break (or the lone
     # cell of a row): where the counts show none, the plain join is its text, much faster
     if (len(columns) > 1 and body.count(",") == len(rows) * (len(columns) - 1)
             and body.count("\n") == len(rows) and '"' not in body and "\r" not in body):
         return buf.getvalue() + body
-    w.writerows(zip(*columns, strict=True))
+    w.writerows(zip(*(number_texts(c) if not isinstance(c, list) else c for c in columns),
+                    strict=True))
     return buf.getvalue()
 
 
@@ -126,16 +133,15 @@ def trajectory_csv(result: EpisodeResult) -> str:
     extra = list(result.extra)
     z = result.position[:, 2] if result.dims == 3 else np.zeros(len(result))
     deg = np.degrees
-    cols = [number_texts(c) for c in (
+    cols: list[Any] = [
         result.t, result.position[:, 0], result.position[:, 1], z, deg(result.psi),
         deg(result.theta), deg(result.r), deg(result.q), result.speed,
-    )]
-    cols.append([str(m) for m in result.mode])
-    cols.append(number_texts(result.clearance))
-    cols.append(number_texts(result.envelope_clearance if result.envelope_clearance is not None
-                             else np.full(len(result), np.nan)))
-    cols.extend(number_texts(result.extra[c]) for c in extra)
-    return _csv_text(TRAJECTORY_COLUMNS + tuple(extra), cols)
+        [str(m) for m in result.mode], result.clearance,
+        result.envelope_clearance if result.envelope_clearance is not None
+        else np.full(len(result), np.nan),
+    ]
+    cols.extend(result.extra[c] for c in extra)
+    return _csv_rows(TRAJECTORY_COLUMNS + tuple(extra), number_rows(cols), cols)
 
 
 def guidance_csv(result: EpisodeResult) -> str:
@@ -179,9 +185,9 @@ def obstacles_csv(result: EpisodeResult) -> str:
             continue
         name = _cell(o.id or f"obstacle{k}")
         if o.is_moving:
-            xyz = [number_texts(centers[k, when, i]) for i in range(sc.dims)]
-            head = [name] * when.size
-            texts += map(",".join, zip(head, *xyz, *([c] * when.size for c in pad), strict=True))
+            texts += number_rows([[name] * when.size,
+                                  *(centers[k, when, i] for i in range(sc.dims)),
+                                  *([c] * when.size for c in pad)])
         else:
             cells = [number_text(float(x)) for x in centers[k, 0]]
             texts.append(",".join((name, *cells, *pad)))

@@ -55,6 +55,17 @@ def _point_vehicle(sc: Scenario) -> Scenario:
     return dataclasses.replace(sc, vehicle=dataclasses.replace(sc.vehicle, model="point"))
 
 
+def _remus100() -> None:
+    """The REMUS 100 in a cross-current: its RK4, the fin autopilots and ILOS at 50 Hz."""
+    from .scenarios.load import builtin_text, parse_text, scenario_from_data
+
+    data = parse_text(builtin_text(DEFAULT_SCENARIO))
+    data.update(vehicle={"model": "remus100"}, dt_s=0.02, dt_plan_s=0.1, t_max_s=4.0,
+                current={"kind": "constant", "velocity_mps": [0.0, 0.3, 0.0]},
+                tracker={"guidance": "ilos"})
+    run_episode(scenario_from_data(data).scenario)
+
+
 def _flow() -> None:
     """The public flow and the point model, in 3-D and in the plane (the field pictures)."""
     params = FlowParams(speed=1.5)
@@ -72,6 +83,7 @@ WORKLOADS: list[tuple[str, Callable[[], None]]] = [
     ("planar, hybrid (2-D)", _episode("planar", 40.0)),
     ("crossing, the flow alone and the rate law", _episode("crossing", 30.0, _flow_alone)),
     ("sphere, the point vehicle", _episode("sphere", 20.0, _point_vehicle)),
+    ("the REMUS 100 in a current, ILOS and its autopilots", _remus100),
     ("the public flow and the point model", _flow),
 ]
 """What :func:`compile_kernels` runs, in order: (what, function)."""

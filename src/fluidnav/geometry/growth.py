@@ -459,8 +459,19 @@ def grown_semi_axes(axes: object, exps: object, distance: float) -> FloatArray:
         return a.copy()
     if np.all(e == 1.0) and np.all(a == a[0]):
         return a + d
-    pj, pz, kap = _patches(e)
-    base = a + d
-    tol = max(1e-3 * d, min(1e-2 * d, 1e-3))  # 0.1 % of d, or up to 1 mm when d is small
-    upper, _, _ = _grow_margin(pj, pz, a, e, kap, d, base, 8, tol, _GROW_BUDGET)
-    return base + upper
+    key = (a.tobytes(), e.tobytes(), d)
+    grown = _GROWN.get(key)
+    if grown is None:
+        pj, pz, kap = _patches(e)
+        base = a + d
+        tol = max(1e-3 * d, min(1e-2 * d, 1e-3))  # 0.1 % of d, or up to 1 mm when d is small
+        upper, _, _ = _grow_margin(pj, pz, a, e, kap, d, base, 8, tol, _GROW_BUDGET)
+        if len(_GROWN) >= 4096:
+            _GROWN.clear()
+        grown = _GROWN[key] = base + upper
+    return grown.copy()
+
+
+_GROWN: dict[tuple[bytes, bytes, float], FloatArray] = {}
+"""Envelopes already grown in this process (a scenario's checks and its world grow each
+obstacle by the same distance): ``(semi-axes, exponents, distance)`` to the grown semi-axes."""
