@@ -287,25 +287,33 @@ class TurnCommitment:
         if not (0.0 < threshold < math.pi):
             raise PlannerError(f"threshold: must be in (0, pi), got {threshold}")
         self.threshold = float(threshold)
-        self._side = 0.0
+        self.side = np.zeros(1)
+        """The side kept (+1 starboard, -1 port, 0 none), as :func:`commit_heading` keeps it."""
 
     def reset(self) -> None:
         """Forget the side."""
-        self._side = 0.0
+        self.side[0] = 0.0
 
     def heading(self, psi: float, psi_d: float) -> float:
         """The desired heading to hand the tracker (rad)."""
-        err = math.pi - (math.pi - (psi_d - psi)) % (2.0 * math.pi)  # wrap_angle, floats
-        if abs(err) <= self.threshold:
-            self._side = 0.0
-            return psi_d
-        if self._side == 0.0:
-            self._side = 1.0 if err > 0.0 else -1.0
-            return psi_d
-        if err * self._side < 0.0:  # the shorter way flipped: keep turning the same way
-            a = psi + self._side * self.threshold
-            return math.pi - (math.pi - a) % (2.0 * math.pi)
+        return commit_heading(self.side, self.threshold, psi, psi_d)
+
+
+@njit(cache=True)
+def commit_heading(side: FloatArray, threshold: float, psi: float,
+                   psi_d: float) -> float:  # pragma: no cover - compiled
+    """:meth:`TurnCommitment.heading` with the side kept in ``side[0]`` (updated in place)."""
+    err = math.pi - (math.pi - (psi_d - psi)) % (2.0 * math.pi)  # wrap_angle, floats
+    if abs(err) <= threshold:
+        side[0] = 0.0
         return psi_d
+    if side[0] == 0.0:
+        side[0] = 1.0 if err > 0.0 else -1.0
+        return psi_d
+    if err * side[0] < 0.0:  # the shorter way flipped: keep turning the same way
+        a = psi + side[0] * threshold
+        return math.pi - (math.pi - a) % (2.0 * math.pi)
+    return psi_d
 
 
 _GUIDANCE = ("los", "ilos", "alos")

@@ -56,10 +56,11 @@ def _point_vehicle(sc: Scenario) -> Scenario:
 
 
 def _remus100() -> None:
-    """The REMUS 100 in a cross-current: its RK4, the fin autopilots and ILOS at 50 Hz."""
+    """The REMUS 100 in a cross-current past a crossing vessel: its RK4, the fin autopilots,
+    ILOS and the compiled steps between planning cycles (:mod:`fluidnav.sim.steps`)."""
     from .scenarios.load import builtin_text, parse_text, scenario_from_data
 
-    data = parse_text(builtin_text(DEFAULT_SCENARIO))
+    data = parse_text(builtin_text("crossing"))
     data.update(vehicle={"model": "remus100"}, dt_s=0.02, dt_plan_s=0.1, t_max_s=4.0,
                 current={"kind": "constant", "velocity_mps": [0.0, 0.3, 0.0]},
                 tracker={"guidance": "ilos"})
@@ -83,7 +84,7 @@ WORKLOADS: list[tuple[str, Callable[[], None]]] = [
     ("planar, hybrid (2-D)", _episode("planar", 40.0)),
     ("crossing, the flow alone and the rate law", _episode("crossing", 30.0, _flow_alone)),
     ("sphere, the point vehicle", _episode("sphere", 20.0, _point_vehicle)),
-    ("the REMUS 100 in a current, ILOS and its autopilots", _remus100),
+    ("the REMUS 100 in a current: ILOS, its autopilots, the compiled steps", _remus100),
     ("the public flow and the point model", _flow),
 ]
 """What :func:`compile_kernels` runs, in order: (what, function)."""

@@ -28,6 +28,7 @@ from ..vehicles import Navigation, make_vehicle
 from .config import STALL_PROGRESS_M, Scenario
 from .currents import make_current
 from .result import EpisodeResult
+from .steps import COLLIDED, END, PLAN, REACHED, STALLED, depth_guard, fast_steps
 from .world import World
 
 __all__ = ["run_episode", "EpisodeStepper", "make_planner", "make_tracker", "observe"]
@@ -62,16 +63,11 @@ def _dist(a: FloatArray, b: FloatArray) -> float:
 
 
 def _depth_guard(theta_d: float, z: float, limits: tuple[float, float] | None) -> float:
-    """Keep the commanded pitch from leaving the depth band (NED: nose-up raises the vehicle)."""
+    """Keep the commanded pitch from leaving the depth band (NED: nose-up raises the vehicle;
+    :func:`~fluidnav.sim.steps.depth_guard`)."""
     if limits is None:
         return theta_d
-    zmin, zmax = limits
-    band = 0.1 * (zmax - zmin)
-    if z <= zmin + band and theta_d > 0.0:
-        return theta_d * max(0.0, (z - zmin) / band)
-    if z >= zmax - band and theta_d < 0.0:
-        return theta_d * max(0.0, (zmax - z) / band)
-    return theta_d
+    return float(depth_guard(theta_d, z, float(limits[0]), float(limits[1])))
 
 
 class _Record:
@@ -99,7 +95,8 @@ class _Record:
 class _Episode:
     """One episode's world, vehicle, planner, controller and state, stepped by the loop."""
 
-    def __init__(self, scenario: Scenario, seed: int) -> None:
+    def __init__(self, scenario: Scenario, seed: int, fast: bool = True) -> None:
+        self.fast = fast
         sc = self.scenario = scenario
         veh = sc.vehicle
         self.rng = np.random.default_rng(seed)
@@ -129,30 +126,30 @@ class _Episode:
         self.infeasible = 0
         self.reason = ""
         self._last: tuple[FloatArray, float, float, int] | None = None  # position, t, clearance
-        self._progress = (math.inf, 0.0, -1)  # distance to the current goal, since when, which
-        self._least = math.inf  # the least distance to the current goal
+        # the distance to the current goal, since when, which goal, the least distance to it
+        self._stall = np.array([math.inf, 0.0, -1.0, math.inf])
 
     def stalled(self, pos: FloatArray, t: float) -> bool:
         """No progress (:data:`STALL_PROGRESS_M` nearer to the current goal than ever) for
         ``stall_s``?"""
         d = _dist(pos, self.route[self.wp])
-        best, since, wp = self._progress
+        st = self._stall  # (the compiled steps keep it too: steps.run_steps)
+        best, since, wp, least = float(st[0]), float(st[1]), int(st[2]), float(st[3])
         if wp != self.wp or d < best - STALL_PROGRESS_M:
-            self._progress = (d, t, self.wp)
-            self._least = d if wp != self.wp else min(self._least, d)
+            st[:] = (d, t, self.wp, d if wp != self.wp else min(least, d))
             return False
-        self._least = min(self._least, d)
+        st[3] = min(least, d)
         return t - since >= self.scenario.stall_s
 
     def stall_reason(self, rec: _Record, j: int, pos: FloatArray, t: float) -> str:
         """What blocks a stalled run: the solids it was pressed against while it made no
         progress (or the planning envelope its goal lies in)."""
         sc = self.scenario
-        since = self._progress[1]
+        since = float(self._stall[1])
         goal = self.route[self.wp]
         what = "the goal" if self.wp == len(self.route) - 1 else f"waypoint {self.wp}"
         text = (f"no progress towards {what} for {t - since:.0f} s "
-                f"({float(np.linalg.norm(pos - goal)):.1f} m from it, at best {self._least:.1f} "
+                f"({float(np.linalg.norm(pos - goal)):.1f} m from it, at best {self._stall[3]:.1f} "
                 "m)")
         ids = self.world.ids
         inside = [ids[k] for k in self.world.existing(t)
@@ -285,6 +282,10 @@ class EpisodeStepper:
         Overrides ``scenario.seed``.
     progress : callable, optional
         As for :func:`run_episode`.
+    compiled_steps : bool
+        Run the steps between two planning cycles as one compiled call where every part of
+        them has a compiled form (:mod:`fluidnav.sim.steps`; the same numbers to the bit).
+        False runs them in Python, as a check of that.
 
     Attributes
     ----------
@@ -308,8 +309,10 @@ class EpisodeStepper:
     """
 
     def __init__(self, scenario: Scenario, *, seed: int | None = None,
-                 progress: Callable[[float], None] | None = None) -> None:
-        self.episode = _Episode(scenario, scenario.seed if seed is None else seed)
+                 progress: Callable[[float], None] | None = None,
+                 compiled_steps: bool = True) -> None:
+        self.episode = _Episode(scenario, scenario.seed if seed is None else seed,
+                                fast=compiled_steps)
         self._steps = _steps(self.episode, progress)
         self.observation: Observation | None = None
         self.result: EpisodeResult | None = None
@@ -360,28 +363,40 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
     every = max(1, n_steps // 100)
     plan_every, control_every = sc.plan_every, sc.control_every
     follows = ep.vehicle.follows_flow
+    fast = fast_steps(ep, rec, t_arr, n_steps) if ep.fast else None
     j = 0
     while True:
-        t = float(t_arr[j])
-        rec.states[j] = ep.state
-        nav = ep.vehicle.navigation(ep.state)
-        pos = nav.position
-        contact = ep.measure(rec, j, t, pos)
-        rec.command(j, ep.cmd, ep.known_idx)
-        if rec.clearance[j] < 0.0:
+        if fast is not None and ep.cmd is not None and ep.u is not None:
+            j0 = j  # the steps to the next planning cycle, compiled (the same numbers)
+            j, what, contact = fast.run(j)
+            t = float(t_arr[j])
+            nav = ep.vehicle.navigation(ep.state)
+            pos = nav.position
+            if progress is not None:
+                for i in range(j0 + 1, j + 1):
+                    if i % every == 0:
+                        progress(min(1.0, i / n_steps))
+        else:
+            t = float(t_arr[j])
+            rec.states[j] = ep.state
+            nav = ep.vehicle.navigation(ep.state)
+            pos = nav.position
+            contact = ep.measure(rec, j, t, pos)
+            rec.command(j, ep.cmd, ep.known_idx)
+            what = _checked(ep, rec, j, t, pos, final_goal, n_steps)
+        if what == COLLIDED:
             status = "collided"
             ep.reason = _contact_reason(sc, rec, j, contact)
             break
-        if _dist(pos, final_goal) < sc.goal_tolerance_m:
+        if what == REACHED:
             status = "reached"
             break
-        if ep.stalled(pos, t):
+        if what == STALLED:
             status = "stalled"
             ep.reason = ep.stall_reason(rec, j, pos, t)
             break
-        if j == n_steps:
+        if what == END:
             break
-        ep.advance_route(pos)
         planned = j % plan_every == 0 or ep.cmd is None
         current = ep.current_at(pos, t)
         tic = time.perf_counter()
@@ -404,6 +419,22 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
         gap = float(np.linalg.norm(ep.vehicle.navigation(ep.state).position - final_goal))
         ep.reason = f"t_max_s ({sc.t_max_s:g} s) passed {gap:.1f} m from the goal"
     return _result(sc, status, ep, rec, t_arr, j + 1)
+
+
+def _checked(ep: _Episode, rec: _Record, j: int, t: float, pos: FloatArray,
+             final_goal: FloatArray, n_steps: int) -> int:
+    """The checks of sample ``j``, in order: collided, reached, stalled, the last step
+    (:mod:`fluidnav.sim.steps`' codes); else the route moves on (``PLAN``: go on)."""
+    if rec.clearance[j] < 0.0:
+        return COLLIDED
+    if _dist(pos, final_goal) < ep.scenario.goal_tolerance_m:
+        return REACHED
+    if ep.stalled(pos, t):
+        return STALLED
+    if j == n_steps:
+        return END
+    ep.advance_route(pos)
+    return PLAN
 
 
 def _names(ids: list[str], most: int = 4) -> str:

@@ -42,9 +42,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import PlannerError
+import numpy as np
+from numba import njit
 
-__all__ = ["AutopilotGains", "AutopilotPlant", "FinAutopilot", "FinController"]
+from ..errors import PlannerError
+from ..geometry import FloatArray
+
+__all__ = ["AutopilotGains", "AutopilotPlant", "FinAutopilot", "FinController", "autopilot_step"]
 
 
 def _g(default: float, key: str, doc: str) -> Any:
@@ -100,12 +104,61 @@ class AutopilotPlant:
     yaw_time_constant_s: float
 
 
-def _sat(x: float, lim: float) -> float:
+@njit(cache=True, inline="always")
+def _sat(x: float, lim: float) -> float:  # pragma: no cover - compiled
     return lim if x > lim else (-lim if x < -lim else x)
 
 
-def _wrap(a: float) -> float:
+@njit(cache=True, inline="always")
+def _wrap(a: float) -> float:  # pragma: no cover - compiled
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+# gains and plant in one array, in this order (what autopilot_step reads)
+_K_NAMES = ("heading_gain", "yaw_rate_feedforward", "yaw_rate_gain", "yaw_rate_integral",
+            "pitch_gain", "pitch_rate_gain", "pitch_integral", "speed_gain", "speed_integral",
+            "max_rudder", "max_stern_plane", "max_rpm", "rpm_per_mps", "speed_mps",
+            "max_yaw_rate", "max_pitch", "max_pitch_rate", "yaw_time_constant_s")
+_K_DT, _K_DIMS, N_K = 18, 19, 20
+# the state: the three integrators, the two references and whether they are set
+A_IR, A_ITH, A_IU, A_RREF, A_THREF, A_SET, N_A = 0, 1, 2, 3, 4, 5, 6
+
+
+# Long on purpose: the three loops of one control step, compiled as one call (the 50 Hz path
+# of a hydrodynamic vehicle; the episode's compiled steps call it too).
+@njit(cache=True)
+def autopilot_step(k: FloatArray, st: FloatArray, psi: float, theta: float, r: float, q: float,
+                   speed: float, psi_d: float, theta_d: float
+                   ) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """:meth:`FinAutopilot.step` on the gains and plant ``k`` (``N_K``) and the state ``st``
+    (``N_A``, updated in place): ``(delta_r, delta_s, n)``."""
+    dt = k[_K_DT]
+    if st[A_SET] == 0.0:
+        st[A_RREF], st[A_THREF], st[A_SET] = r, theta, 1.0
+    r_c = _sat(k[0] * _wrap(psi_d - psi), k[14])
+    r_d = st[A_RREF] + _sat(r_c - st[A_RREF], k[14] / k[17] * dt)
+    st[A_RREF] = r_d
+    e_r = r_d - r
+    rud = k[1] * r_d + k[2] * e_r
+    rudder = _sat(rud + k[3] * st[A_IR], k[9])
+    if abs(rudder) < k[9] or e_r * rudder < 0.0:
+        st[A_IR] += e_r * dt
+    theta_c = _sat(theta_d, k[15]) if k[_K_DIMS] == 3.0 else 0.0
+    theta_r = st[A_THREF] + _sat(theta_c - st[A_THREF], k[16] * dt)
+    st[A_THREF] = theta_r
+    e_th = _wrap(theta - theta_r)
+    sp = k[4] * e_th + k[5] * q
+    stern = _sat(sp + k[6] * st[A_ITH], k[10])
+    if abs(stern) < k[10] or e_th * stern < 0.0:
+        st[A_ITH] += e_th * dt
+    e_u = k[13] - speed
+    n_ff = k[12] * k[13]
+    rpm = n_ff + k[7] * e_u + k[8] * st[A_IU]
+    n = 0.0 if rpm < 0.0 else rpm  # Python's min(max(rpm, 0), max_rpm), tie for tie
+    n = k[11] if k[11] < n else n
+    if (0.0 < rpm < k[11]) or (rpm >= k[11] and e_u < 0.0) or (rpm <= 0.0 and e_u > 0.0):
+        st[A_IU] += e_u * dt
+    return rudder, stern, n
 
 
 class FinAutopilot:
@@ -129,48 +182,21 @@ class FinAutopilot:
         self.plant = plant
         self.dt = float(dt)
         self.dims = dims
-        self.reset()
+        self.k = np.array([float(getattr(gains if hasattr(gains, n) else plant, n))
+                           for n in _K_NAMES] + [self.dt, float(dims)])
+        """The gains, the plant and the period as :func:`autopilot_step` reads them."""
+        self.state = np.zeros(N_A)
+        """The integrators and references (:func:`autopilot_step`'s ``st``)."""
 
     def reset(self) -> None:
         """Empty the integrators; the references start from the vehicle's state."""
-        self._i_r = 0.0
-        self._i_theta = 0.0
-        self._i_u = 0.0
-        self._r_ref: float | None = None
-        self._theta_ref: float | None = None
+        self.state[:] = 0.0
 
     def step(self, psi: float, theta: float, r: float, q: float, speed: float, psi_d: float,
              theta_d: float) -> tuple[float, float, float]:
         """``(delta_r, delta_s, n)``: fin angles (rad) and propeller speed (rpm), within the
         plant's limits, for the next ``dt``."""
-        g, pl, dt = self.gains, self.plant, self.dt
-        if self._r_ref is None or self._theta_ref is None:
-            self._r_ref, self._theta_ref = r, theta
-        r_c = _sat(g.heading_gain * _wrap(psi_d - psi), pl.max_yaw_rate)
-        r_d = self._r_ref + _sat(r_c - self._r_ref, pl.max_yaw_rate / pl.yaw_time_constant_s
-                                 * dt)
-        self._r_ref = r_d
-        e_r = r_d - r
-        rud = g.yaw_rate_feedforward * r_d + g.yaw_rate_gain * e_r
-        rudder = _sat(rud + g.yaw_rate_integral * self._i_r, pl.max_rudder)
-        if abs(rudder) < pl.max_rudder or e_r * rudder < 0.0:
-            self._i_r += e_r * dt
-        theta_c = _sat(theta_d, pl.max_pitch) if self.dims == 3 else 0.0
-        theta_r = self._theta_ref + _sat(theta_c - self._theta_ref, pl.max_pitch_rate * dt)
-        self._theta_ref = theta_r
-        e_th = _wrap(theta - theta_r)
-        sp = g.pitch_gain * e_th + g.pitch_rate_gain * q
-        stern = _sat(sp + g.pitch_integral * self._i_theta, pl.max_stern_plane)
-        if abs(stern) < pl.max_stern_plane or e_th * stern < 0.0:
-            self._i_theta += e_th * dt
-        e_u = pl.speed_mps - speed
-        n_ff = pl.rpm_per_mps * pl.speed_mps
-        rpm = n_ff + g.speed_gain * e_u + g.speed_integral * self._i_u
-        n = min(max(rpm, 0.0), pl.max_rpm)
-        if (0.0 < rpm < pl.max_rpm) or (rpm >= pl.max_rpm and e_u < 0.0) or (
-                rpm <= 0.0 and e_u > 0.0):
-            self._i_u += e_u * dt
-        return rudder, stern, n
+        return autopilot_step(self.k, self.state, psi, theta, r, q, speed, psi_d, theta_d)
 
 
 class FinController:
