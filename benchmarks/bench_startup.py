@@ -88,20 +88,31 @@ def main() -> None:
           f"{k_cpu * 1e6:.2f} us: {u_cpu / k_cpu:.2f}x (wall medians {u_wall * 1e6:.2f} / "
           f"{k_wall * 1e6:.2f} us)")
 
+    # the two sizes measured in turn, round after round, so that a change of the machine's
+    # speed during the run (a shared machine's) falls on both: the least of each over the
+    # rounds, per scene, then the median over 5 scenes
     p0 = np.zeros(3)
-    cost = {}
-    for k in (20, 100):
-        per, kept = [], []
-        for seed in range(5):
+    per: dict[int, list[float]] = {20: [], 100: []}
+    kept: dict[int, list[int]] = {20: [], 100: []}
+    for seed in range(5):
+        calls = {}
+        for k in (20, 100):
             s = in_view(k, np.random.default_rng(seed))
             d = np.ascontiguousarray(s.data)
-            per.append(least(lambda d=d: ubar_point_into(p0, g, d, prm, out), number=2000,
-                             repeat=9)[0])
-            kept.append(weights_into(s.gamma(p0), np.ones(k), 1.5, 0.0, np.empty(k)))
-        cost[k] = statistics.median(per)
+            calls[k] = lambda d=d: ubar_point_into(p0, g, d, prm, out)
+            kept[k].append(weights_into(s.gamma(p0), np.ones(k), 1.5, 0.0, np.empty(k)))
+        best = {20: np.inf, 100: np.inf}
+        for _ in range(9):
+            for k in (20, 100):
+                best[k] = min(best[k], least(calls[k], number=1000, repeat=1)[0])
+        for k in (20, 100):
+            per[k].append(best[k])
+    cost = {k: statistics.median(v) for k, v in per.items()}
+    for k in (20, 100):
         print(f"flow at one point, {k} obstacles in view (60 m): {cost[k] * 1e6:.2f} us "
-              f"(median of 5 scenes), weights kept {kept}")
-    print(f"100 obstacles against 20: {cost[100] / cost[20]:.2f}x")
+              f"(median of 5 scenes), weights kept {kept[k]}")
+    print(f"100 obstacles against 20: {cost[100] / cost[20]:.2f}x (the two measured in turn)")
+    print(target("100 obstacles against 20 (ratio)", cost[100] / cost[20], 3.0))
 
 
 if __name__ == "__main__":
