@@ -112,7 +112,7 @@ def main() -> None:
         print(f"flow at one point, {k} obstacles in view (60 m): {cost[k] * 1e6:.2f} us "
               f"(median of 5 scenes), weights kept {kept[k]}")
     print(f"100 obstacles against 20: {cost[100] / cost[20]:.2f}x (the two measured in turn)")
-    print(target("100 obstacles against 20 (ratio)", cost[100] / cost[20], 3.0))
+    print(target("100 obstacles against 20 (ratio)", cost[100] / cost[20], 3.0, unit="x"))
 
 
 if __name__ == "__main__":
