@@ -57,6 +57,8 @@ def _same(sc: Any) -> EpisodeResult:
     ("planar", {"tracker": {"guidance": "los"}}, "reached"),
     # a depth band that guards the pitch, and waypoints
     ("waypoints-depth", {"t_max_s": 60.0}, "timeout"),
+    # a ferry on a trajectory (harbour, the default scenario) in a current
+    ("harbour", {"current": {"kind": "constant", "velocity_mps": [0.0, 0.2, 0.0]}}, "reached"),
 ])
 def test_the_compiled_steps_give_the_python_loop_s_files(name: str, edit: dict[str, Any],
                                                         status: str) -> None:
@@ -74,12 +76,31 @@ def test_the_compiled_steps_end_a_collision_and_a_stall_as_the_loop_does() -> No
 
 
 def test_the_loop_runs_the_python_steps_where_a_part_has_no_compiled_form() -> None:
-    # an obstacle on a trajectory (harbour's ferry), a current that varies with depth, the
-    # kinematic vehicle: the episode runs, in Python
-    for sc in (_scenario("harbour", t_max_s=5.0),
-               _scenario("crossing", t_max_s=5.0, current={
+    # a current that varies with depth, the kinematic vehicle: the episode runs, in Python
+    for sc in (_scenario("crossing", t_max_s=5.0, current={
                    "kind": "profile", "depths_m": [0.0, 50.0],
                    "velocities_mps": [[0.0, 0.3], [0.0, 0.1]]}),
                scenario_from_data(parse_text(builtin_text("crossing"))).scenario):
         st = EpisodeStepper(sc)
         assert steps.fast_steps(st.episode, None, np.zeros(1), 0) is None  # type: ignore[arg-type]
+
+
+def test_obstacles_on_trajectories_move_as_the_world_moves_them() -> None:
+    # before, on and between the points, at the end and after it, in 3-D and in the plane
+    from fluidnav import Obstacle
+    from fluidnav.obstacles import C_CENTER, C_VEL, ObstacleSet
+
+    for dim in (3, 2):
+        rows = [(2.0, 0.0, 1.0, 5.0), (7.5, 10.0, -3.0, 5.0), (9.0, 10.0, 0.1, 7.0),
+                (20.0, -4.0, 2.0, 6.0)]
+        o = Obstacle(shape="sphere", center=rows[0][1:1 + dim], semi_axes=(1.0,) * dim,
+                     trajectory=tuple(r[:1 + dim] for r in rows))
+        pts = np.array([r[:1 + dim] for r in rows])
+        data = ObstacleSet.from_obstacles([o], 0.0, dim=dim).data.copy()
+        other = data.copy()
+        for t in (0.0, 2.0, 3.3, 7.5, 8.0, 9.0, 19.999, 20.0, 25.0):
+            steps._move_on_trajectories(data, other, np.array([0]), np.array([0, 4]), pts, t,
+                                        dim)
+            assert data[0, C_CENTER:C_CENTER + dim].tolist() == o.position_at(t).tolist()
+            assert data[0, C_VEL:C_VEL + dim].tolist() == o.velocity_at(t).tolist()
+            assert other[0, C_CENTER:C_CENTER + dim].tolist() == o.position_at(t).tolist()

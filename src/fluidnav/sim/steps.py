@@ -8,8 +8,9 @@ the fin autopilots, the RK4 step): about 60 us of a step's 75 us. :func:`run_ste
 steps as one compiled call, from one cycle to the next, with the same kernels in the same
 order on the same numbers, so that the episode is the same to the bit (``tests/test_steps.py``
 runs both ways and compares every file). The loop uses it where every part of a step has a
-compiled form (:func:`fast_steps`): a vehicle whose controller is :class:`FinAutopilot`'s, a
-constant current or none, obstacles at constant velocity; elsewhere it runs the Python steps.
+compiled form (:func:`fast_steps`): a vehicle whose controller is :class:`FinAutopilot`'s and
+a constant current or none (obstacles at constant velocity or on trajectories); elsewhere it
+runs the Python steps.
 
 The planning cycles themselves (sensing, the planner, the control at a cycle) stay in Python:
 :func:`run_steps` returns at the step that plans, with that step measured and checked.
@@ -25,6 +26,7 @@ from numba import njit
 
 from ..geometry import FloatArray
 from ..guidance import _path_step, commit_heading, los_angles_fast
+from ..obstacles import C_CENTER, C_VEL
 from ..tracking.autopilot import FinController, autopilot_step
 from ..vehicles.remus100 import S_NU, Remus100Vehicle, _navigation, remus100_step
 from .config import STALL_PROGRESS_M
@@ -53,6 +55,54 @@ def depth_guard(theta_d: float, z: float, zmin: float,
     return theta_d
 
 
+@njit(cache=True)
+def _interp(x: float, pts: FloatArray, col: int) -> float:  # pragma: no cover - compiled
+    """``np.interp(x, pts[:, 0], pts[:, col])`` for one ``x``, operation for operation as
+    numpy does it (the end values outside, the left point's value on it)."""
+    n = pts.shape[0]
+    if x < pts[0, 0]:
+        return pts[0, col]
+    if x >= pts[n - 1, 0]:
+        return pts[n - 1, col]
+    j = 0
+    while pts[j + 1, 0] <= x:
+        j += 1
+    if pts[j, 0] == x:
+        return pts[j, col]
+    slope = (pts[j + 1, col] - pts[j, col]) / (pts[j + 1, 0] - pts[j, 0])
+    v = slope * (x - pts[j, 0]) + pts[j, col]
+    if math.isnan(v):
+        v = slope * (x - pts[j + 1, 0]) + pts[j + 1, col]
+        if math.isnan(v) and pts[j, col] == pts[j + 1, col]:
+            v = pts[j, col]
+    return v
+
+
+@njit(cache=True)
+def _move_on_trajectories(true: FloatArray, grown: FloatArray, rows: np.ndarray,
+                          off: np.ndarray, pts: FloatArray, t: float,
+                          d: int) -> None:  # pragma: no cover - compiled
+    """Rows ``rows`` of both arrays to their trajectories at ``t`` (``pts[off[m]:off[m + 1]]``
+    the rows ``(t_s, x, y[, z])`` of the m-th): :meth:`Obstacle.position_at` and
+    :meth:`Obstacle.velocity_at`, as the world's Python update sets them."""
+    for m in range(rows.shape[0]):
+        k = rows[m]
+        tr = pts[off[m]:off[m + 1]]
+        n = tr.shape[0]
+        moving = not (t < tr[0, 0] or t >= tr[n - 1, 0])
+        j = 0
+        if moving:
+            while tr[j + 1, 0] <= t:
+                j += 1
+        for i in range(d):
+            p = _interp(t, tr, 1 + i)
+            v = (tr[j + 1, 1 + i] - tr[j, 1 + i]) / (tr[j + 1, 0] - tr[j, 0]) if moving else 0.0
+            true[k, C_CENTER + i] = p
+            grown[k, C_CENTER + i] = p
+            true[k, C_VEL + i] = v
+            grown[k, C_VEL + i] = v
+
+
 @njit(cache=True, inline="always")
 def _dist(a: FloatArray, b: FloatArray, d: int) -> float:  # pragma: no cover - compiled
     """The loop's ``_dist`` (``sqrt(x . x)``, summed in order as numpy's dot of a short
@@ -72,7 +122,8 @@ def run_steps(
     state: FloatArray, rec_states: FloatArray, rec_clear: FloatArray, rec_near: np.ndarray,
     rec_env: FloatArray,
     true: FloatArray, grown: FloatArray, cv_rows: np.ndarray, cv_c0: FloatArray,
-    cv_v: FloatArray, appear: FloatArray, all_from: float, bound: FloatArray,
+    cv_v: FloatArray, tr_rows: np.ndarray, tr_off: np.ndarray, tr_pts: FloatArray,
+    appear: FloatArray, all_from: float, bound: FloatArray,
     solid: FloatArray, envelope: FloatArray, radius: float, last: FloatArray,
     last_pos: FloatArray,
     final_goal: FloatArray, goal_tol: float, route: FloatArray, wp: int, accept: float,
@@ -105,6 +156,8 @@ def run_steps(
         # measure (World.sample, then _Episode.measure)
         if cv_rows.shape[0]:
             _move(true, grown, cv_rows, cv_c0, cv_v, t)
+        if tr_rows.shape[0]:
+            _move_on_trajectories(true, grown, tr_rows, tr_off, tr_pts, t, d)
         rows = all_rows if t >= all_from else np.flatnonzero(appear <= t)
         contact = math.nan
         if rows.shape[0] == 0:
@@ -192,7 +245,13 @@ class FastSteps:
         self.limits = (lim is not None, *(float(x) for x in (lim or (0.0, 0.0))))
         self.vehicle = (float(sc.dt_s), float(veh.params.max_step_s), veh._mrb, veh._ma,
                         veh._minv, veh._c)
-        self.world = (w._true, w._grown, w._cv_rows, w._cv_c0, w._cv_v, w.appear,
+        on_tracks = [int(k) for m, k in enumerate(w.moving) if not w._cv[m]]
+        tracks = [np.asarray(w.obstacles[k].trajectory, dtype=np.float64) for k in on_tracks]
+        off = np.cumsum([0] + [len(tr) for tr in tracks]).astype(np.int64)
+        pts = (np.ascontiguousarray(np.concatenate(tracks)) if tracks
+               else np.zeros((0, sc.dims + 1)))
+        self.world = (w._true, w._grown, w._cv_rows, w._cv_c0, w._cv_v,
+                      np.array(on_tracks, dtype=np.int64), off, pts, w.appear,
                       float(w._all_from), w.bound_true, w._solid, w._envelope)
 
     def run(self, j: int) -> tuple[int, int, float]:
@@ -232,13 +291,13 @@ class FastSteps:
 
 def fast_steps(ep: _Episode, rec: _Record, t_arr: FloatArray, n_steps: int) -> FastSteps | None:
     """:class:`FastSteps` for the episode, or None where a part of its steps has no compiled
-    form (another vehicle or controller, a current that varies, an obstacle on a trajectory)."""
+    form (another vehicle or controller, a current that varies)."""
     from .currents import _Constant
 
     if type(ep.vehicle) is not Remus100Vehicle or type(ep.controller) is not FinController:
         return None
     if ep.current is not None and type(ep.current) is not _Constant:
         return None
-    if not bool(np.all(ep.world._cv)) or ep.guide.kind not in _KINDS:
+    if ep.guide.kind not in _KINDS:
         return None
     return FastSteps(ep, rec, t_arr, n_steps)
