@@ -11,6 +11,9 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev,viz,pandas,ros2,gym,currents,baselines,dist]'
+	# byte-compiled once here: where PYTHONDONTWRITEBYTECODE is set, Python would otherwise
+	# compile every module of the editable install again at each start (0.2-0.3 s a command)
+	$(BIN)/python -m compileall -q src/fluidnav > /dev/null
 	$(BIN)/fluidnav compile
 	touch $(STAMP)
 

@@ -83,6 +83,12 @@ class _Record:
         self.threat = np.full(n, -1, dtype=np.int64)
         self.planning = np.full(n, np.nan)
 
+    def command_span(self, a: int, b: int, cmd: Command, known_idx: np.ndarray) -> None:
+        """:meth:`command` of samples ``a`` to ``b - 1``, all under ``cmd``."""
+        self.mode[a:b] = cmd.mode
+        self.target[a:b] = cmd.target
+        self.threat[a:b] = known_idx[cmd.threat] if cmd.threat >= 0 else -1
+
     def command(self, j: int, cmd: Command | None, known_idx: np.ndarray) -> None:
         """The mode, target and evaded obstacle of sample ``j`` under ``cmd``."""
         if cmd is None:
@@ -365,17 +371,14 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
     follows = ep.vehicle.follows_flow
     fast = fast_steps(ep, rec, t_arr, n_steps) if ep.fast else None
     j = 0
+    compiled: tuple[int, int, float] | None = None  # where the compiled steps stopped
     while True:
-        if fast is not None and ep.cmd is not None and ep.u is not None:
-            j0 = j  # the steps to the next planning cycle, compiled (the same numbers)
-            j, what, contact = fast.run(j)
+        if compiled is not None:
+            j, what, contact = compiled
+            compiled = None
             t = float(t_arr[j])
             nav = ep.vehicle.navigation(ep.state)
             pos = nav.position
-            if progress is not None:
-                for i in range(j0 + 1, j + 1):
-                    if i % every == 0:
-                        progress(min(1.0, i / n_steps))
         else:
             t = float(t_arr[j])
             rec.states[j] = ep.state
@@ -403,6 +406,16 @@ def _steps(ep: _Episode, progress: Callable[[float], None] | None
         if planned:
             ep.cmd = ep.planned((yield ep.observation(t, nav, current)), rec, j)
         cmd = typing.cast(Command, ep.cmd)
+        if fast is not None:  # this step's control and RK4 step, and on to the next cycle,
+            if planned:       # compiled (the same numbers)
+                rec.planning[j] = time.perf_counter() - tic
+            j0 = j
+            compiled = fast.run(j)
+            if progress is not None:
+                for i in range(j0 + 1, compiled[0] + 1):
+                    if i % every == 0:
+                        progress(min(1.0, i / n_steps))
+            continue
         if j % control_every == 0 or ep.u is None or follows:
             ep.u = ep.control(nav, cmd)
         if planned:

@@ -13,7 +13,8 @@ a constant current or none (obstacles at constant velocity or on trajectories); 
 runs the Python steps.
 
 The planning cycles themselves (sensing, the planner, the control at a cycle) stay in Python:
-:func:`run_steps` returns at the step that plans, with that step measured and checked.
+:func:`run_steps` starts with the rest of a step that planned (its control and RK4 step) and
+returns at the next that plans, with that step measured and checked.
 """
 
 from __future__ import annotations
@@ -118,7 +119,8 @@ def _dist(a: FloatArray, b: FloatArray, d: int) -> float:  # pragma: no cover - 
 # in the loop's order (episode._steps), so that every number is the loop's to the bit.
 @njit(cache=True)
 def run_steps(
-    j: int, n_steps: int, plan_every: int, control_every: int, t_arr: FloatArray,
+    j: int, need_u: bool, n_steps: int, plan_every: int, control_every: int,
+    t_arr: FloatArray,
     state: FloatArray, rec_states: FloatArray, rec_clear: FloatArray, rec_near: np.ndarray,
     rec_env: FloatArray,
     true: FloatArray, grown: FloatArray, cv_rows: np.ndarray, cv_c0: FloatArray,
@@ -136,7 +138,8 @@ def run_steps(
     cur: FloatArray, dt: float, max_step: float, mrb: FloatArray, ma: FloatArray,
     minv: FloatArray, c: FloatArray,
 ) -> tuple[int, int, float, int, FloatArray]:  # pragma: no cover - compiled
-    """Steps ``j, j + 1, ...`` of the loop until one plans or ends the episode.
+    """The rest of step ``j`` (its control, ``need_u``: whatever ``j``, and its RK4 step),
+    then steps ``j + 1, ...`` of the loop until one plans or ends the episode.
 
     Returns ``(j, what, contact, wp, state)``: the step stopped at (measured, recorded and
     checked; ``what`` is ``PLAN`` or why the episode ends there), when the step to it first
@@ -148,12 +151,34 @@ def run_steps(
     d = target.shape[0]
     n_all = true.shape[0]
     all_rows = np.arange(n_all)
+    need = need_u
     while True:
+        # the rest of step j: control (_Episode.control, FinController.step), then RK4
+        if need or j % control_every == 0:
+            _, theta, psi, vn, ve, vd = _navigation(state)
+            pos = state[:d]
+            if kind == 0:
+                psi_d, theta_d = los_angles_fast(pos, target, psi_t, theta_t, look, look)
+            else:
+                psi_d, theta_d = _path_step(kind == 1, pos, target, psi_t, theta_t, direction,
+                                            mem, gst, ct, look, gdt, kappa, gamma_h, gamma_v,
+                                            max_pitch)
+            if has_limits:
+                theta_d = depth_guard(theta_d, pos[2] if d == 3 else 0.0, zmin, zmax)
+            psi_d = commit_heading(side, threshold, psi, psi_d)
+            sq = vn * vn + ve * ve
+            if d == 3:
+                sq += vd * vd
+            u[0], u[1], u[2] = autopilot_step(
+                ap_k, ap_st, psi, theta if d == 3 else 0.0, state[S_NU + 5], state[S_NU + 4],
+                math.sqrt(sq), psi_d, theta_d)
+            need = False
+        state = remus100_step(state, u, cur, dt, max_step, mrb, ma, minv, c)
+        j += 1
+        # step j: its sample, measured (World.sample, then _Episode.measure)
         t = t_arr[j]
         rec_states[j, :] = state
-        _, theta, psi, vn, ve, vd = _navigation(state)
         pos = state[:d]
-        # measure (World.sample, then _Episode.measure)
         if cv_rows.shape[0]:
             _move(true, grown, cv_rows, cv_c0, cv_v, t)
         if tr_rows.shape[0]:
@@ -205,25 +230,6 @@ def run_steps(
             wp += 1
         if j % plan_every == 0:
             return j, PLAN, contact, wp, state
-        # control (_Episode.control, FinController.step)
-        if j % control_every == 0:
-            if kind == 0:
-                psi_d, theta_d = los_angles_fast(pos, target, psi_t, theta_t, look, look)
-            else:
-                psi_d, theta_d = _path_step(kind == 1, pos, target, psi_t, theta_t, direction,
-                                            mem, gst, ct, look, gdt, kappa, gamma_h, gamma_v,
-                                            max_pitch)
-            if has_limits:
-                theta_d = depth_guard(theta_d, pos[2] if d == 3 else 0.0, zmin, zmax)
-            psi_d = commit_heading(side, threshold, psi, psi_d)
-            sq = vn * vn + ve * ve
-            if d == 3:
-                sq += vd * vd
-            u[0], u[1], u[2] = autopilot_step(
-                ap_k, ap_st, psi, theta if d == 3 else 0.0, state[S_NU + 5], state[S_NU + 4],
-                math.sqrt(sq), psi_d, theta_d)
-        state = remus100_step(state, u, cur, dt, max_step, mrb, ma, minv, c)
-        j += 1
 
 
 class FastSteps:
@@ -255,22 +261,24 @@ class FastSteps:
                       float(w._all_from), w.bound_true, w._solid, w._envelope)
 
     def run(self, j: int) -> tuple[int, int, float]:
-        """Steps from ``j`` to the next that plans or ends the episode: ``(j, what,
-        contact)``, the episode's state, waypoint and records brought up to that step."""
+        """The rest of step ``j`` (planned: its command is the episode's), then the steps to
+        the next that plans or ends the episode: ``(j, what, contact)``, the episode's state,
+        waypoint, control and records brought up to that step."""
         ep, rec, sc = self.ep, self.rec, self.ep.scenario
         cmd, g, ap = ep.cmd, ep.guide, typing.cast(FinController, ep.controller).autopilot
-        assert cmd is not None and ep.u is not None
+        assert cmd is not None
         if ep._last is not None:
             self.last_pos[:] = ep._last[0]
             self.last[:] = (1.0, ep._last[1], ep._last[2], ep._last[3])
         else:
             self.last[0] = 0.0
-        self.u[:] = ep.u
+        if ep.u is not None:
+            self.u[:] = ep.u
         j0 = j
         kernel: typing.Any = run_steps  # (its arguments are the loop's, spelled out)
         j, what, contact, ep.wp, ep.state = kernel(
-            j, self.n_steps, sc.plan_every, sc.control_every, self.t_arr, ep.state,
-            rec.states, rec.clearance, rec.nearest, rec.envelope, *self.world,
+            j, ep.u is None, self.n_steps, sc.plan_every, sc.control_every, self.t_arr,
+            ep.state, rec.states, rec.clearance, rec.nearest, rec.envelope, *self.world,
             float(sc.vehicle.radius_m), self.last, self.last_pos, self.route[-1],
             float(sc.goal_tolerance_m), self.route, ep.wp, float(ep.accept), ep._stall,
             float(sc.stall_s), STALL_PROGRESS_M,
@@ -284,8 +292,7 @@ class FastSteps:
         ep._last = (self.last_pos.copy(), float(self.last[1]), float(self.last[2]),
                     int(self.last[3]))
         ep.u = (float(self.u[0]), float(self.u[1]), float(self.u[2]))
-        for i in range(j0, j + 1):  # the command held over these steps
-            rec.command(i, cmd, ep.known_idx)
+        rec.command_span(j0 + 1, j + 1, cmd, ep.known_idx)  # the command held over them
         return j, what, contact
 
 
