@@ -12,9 +12,9 @@ compiled form (:func:`fast_steps`): a vehicle whose controller is :class:`FinAut
 a constant current or none (obstacles at constant velocity or on trajectories); elsewhere it
 runs the Python steps.
 
-The planning cycles themselves (sensing, the planner, the control at a cycle) stay in Python:
-:func:`run_steps` starts with the rest of a step that planned (its control and RK4 step) and
-returns at the next that plans, with that step measured and checked.
+The planning cycles themselves (sensing and the planner) stay in Python: :func:`run_steps`
+starts with the rest of a step that planned (its control and RK4 step) and returns at the next
+that plans, with that step measured and checked.
 """
 
 from __future__ import annotations
