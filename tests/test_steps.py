@@ -10,7 +10,7 @@ import pytest
 
 from fluidnav.runs import guidance_csv, obstacles_csv, trajectory_csv
 from fluidnav.scenarios.load import builtin_text, parse_text, scenario_from_data
-from fluidnav.sim import steps
+from fluidnav.sim import steps, world
 from fluidnav.sim.episode import EpisodeStepper
 from fluidnav.sim.result import EpisodeResult
 
@@ -99,7 +99,7 @@ def test_obstacles_on_trajectories_move_as_the_world_moves_them() -> None:
         data = ObstacleSet.from_obstacles([o], 0.0, dim=dim).data.copy()
         other = data.copy()
         for t in (0.0, 2.0, 3.3, 7.5, 8.0, 9.0, 19.999, 20.0, 25.0):
-            steps._move_on_trajectories(data, other, np.array([0]), np.array([0, 4]), pts, t,
+            world._move_on_trajectories(data, other, np.array([0]), np.array([0, 4]), pts, t,
                                         dim)
             assert data[0, C_CENTER:C_CENTER + dim].tolist() == o.position_at(t).tolist()
             assert data[0, C_VEL:C_VEL + dim].tolist() == o.velocity_at(t).tolist()

@@ -28,7 +28,7 @@ from ..vehicles import Navigation, make_vehicle
 from .config import STALL_PROGRESS_M, Scenario
 from .currents import make_current
 from .result import EpisodeResult
-from .steps import COLLIDED, END, PLAN, REACHED, STALLED, depth_guard, fast_steps
+from .steps import COLLIDED, END, PLAN, REACHED, STALLED, depth_guard, fast_steps, stall_update
 from .world import World
 
 __all__ = ["run_episode", "EpisodeStepper", "make_planner", "make_tracker", "observe"]
@@ -94,8 +94,7 @@ class _Record:
         if cmd is None:
             self.mode[j] = "track"
             return
-        self.mode[j], self.target[j] = cmd.mode, cmd.target
-        self.threat[j] = known_idx[cmd.threat] if cmd.threat >= 0 else -1
+        self.command_span(j, j + 1, cmd, known_idx)
 
 
 class _Episode:
@@ -138,14 +137,8 @@ class _Episode:
     def stalled(self, pos: FloatArray, t: float) -> bool:
         """No progress (:data:`STALL_PROGRESS_M` nearer to the current goal than ever) for
         ``stall_s``?"""
-        d = _dist(pos, self.route[self.wp])
-        st = self._stall  # (the compiled steps keep it too: steps.run_steps)
-        best, since, wp, least = float(st[0]), float(st[1]), int(st[2]), float(st[3])
-        if wp != self.wp or d < best - STALL_PROGRESS_M:
-            st[:] = (d, t, self.wp, d if wp != self.wp else min(least, d))
-            return False
-        st[3] = min(least, d)
-        return t - since >= self.scenario.stall_s
+        return bool(stall_update(self._stall, _dist(pos, self.route[self.wp]), t, self.wp,
+                                 STALL_PROGRESS_M, self.scenario.stall_s))
 
     def stall_reason(self, rec: _Record, j: int, pos: FloatArray, t: float) -> str:
         """What blocks a stalled run: the solids it was pressed against while it made no

@@ -27,16 +27,15 @@ from numba import njit
 
 from ..geometry import FloatArray
 from ..guidance import _path_step, commit_heading, los_angles_fast
-from ..obstacles import C_CENTER, C_VEL
 from ..tracking.autopilot import FinController, autopilot_step
 from ..vehicles.remus100 import S_NU, Remus100Vehicle, _navigation, remus100_step
 from .config import STALL_PROGRESS_M
-from .world import SWEEP_TOL_M, _move, _nearest_surface, _sweep
+from .world import _move, _move_on_trajectories, _nearest_surface, sweep_between
 
 if typing.TYPE_CHECKING:  # the loop's episode (its module imports this one)
     from .episode import _Episode, _Record
 
-__all__ = ["FastSteps", "depth_guard", "fast_steps", "run_steps"]
+__all__ = ["FastSteps", "depth_guard", "fast_steps", "run_steps", "stall_update"]
 
 # what run_steps stopped at, step j measured and checked
 PLAN, COLLIDED, REACHED, STALLED, END = 0, 1, 2, 3, 4
@@ -57,51 +56,17 @@ def depth_guard(theta_d: float, z: float, zmin: float,
 
 
 @njit(cache=True)
-def _interp(x: float, pts: FloatArray, col: int) -> float:  # pragma: no cover - compiled
-    """``np.interp(x, pts[:, 0], pts[:, col])`` for one ``x``, operation for operation as
-    numpy does it (the end values outside, the left point's value on it)."""
-    n = pts.shape[0]
-    if x < pts[0, 0]:
-        return pts[0, col]
-    if x >= pts[n - 1, 0]:
-        return pts[n - 1, col]
-    j = 0
-    while pts[j + 1, 0] <= x:
-        j += 1
-    if pts[j, 0] == x:
-        return pts[j, col]
-    slope = (pts[j + 1, col] - pts[j, col]) / (pts[j + 1, 0] - pts[j, 0])
-    v = slope * (x - pts[j, 0]) + pts[j, col]
-    if math.isnan(v):
-        v = slope * (x - pts[j + 1, 0]) + pts[j + 1, col]
-        if math.isnan(v) and pts[j, col] == pts[j + 1, col]:
-            v = pts[j, col]
-    return v
-
-
-@njit(cache=True)
-def _move_on_trajectories(true: FloatArray, grown: FloatArray, rows: np.ndarray,
-                          off: np.ndarray, pts: FloatArray, t: float,
-                          d: int) -> None:  # pragma: no cover - compiled
-    """Rows ``rows`` of both arrays to their trajectories at ``t`` (``pts[off[m]:off[m + 1]]``
-    the rows ``(t_s, x, y[, z])`` of the m-th): :meth:`Obstacle.position_at` and
-    :meth:`Obstacle.velocity_at`, as the world's Python update sets them."""
-    for m in range(rows.shape[0]):
-        k = rows[m]
-        tr = pts[off[m]:off[m + 1]]
-        n = tr.shape[0]
-        moving = not (t < tr[0, 0] or t >= tr[n - 1, 0])
-        j = 0
-        if moving:
-            while tr[j + 1, 0] <= t:
-                j += 1
-        for i in range(d):
-            p = _interp(t, tr, 1 + i)
-            v = (tr[j + 1, 1 + i] - tr[j, 1 + i]) / (tr[j + 1, 0] - tr[j, 0]) if moving else 0.0
-            true[k, C_CENTER + i] = p
-            grown[k, C_CENTER + i] = p
-            true[k, C_VEL + i] = v
-            grown[k, C_VEL + i] = v
+def stall_update(stall: FloatArray, dist: float, t: float, wp: int, progress_m: float,
+                 stall_s: float) -> bool:  # pragma: no cover - compiled
+    """:meth:`_Episode.stalled` at distance ``dist`` from waypoint ``wp`` at ``t``:
+    ``stall`` (``[distance, since, waypoint, least]``) updated in place; whether the run has
+    come no ``progress_m`` nearer to that waypoint than ever for ``stall_s``."""
+    if stall[2] != wp or dist < stall[0] - progress_m:
+        stall[3] = dist if stall[2] != wp else (dist if dist < stall[3] else stall[3])
+        stall[0], stall[1], stall[2] = dist, t, wp
+        return False
+    stall[3] = dist if dist < stall[3] else stall[3]
+    return t - stall[1] >= stall_s
 
 
 @njit(cache=True, inline="always")
@@ -194,21 +159,11 @@ def run_steps(
             clear = dist - radius
             rec_clear[j], rec_near[j], rec_env[j] = clear, k, env - radius
             if last[0] != 0.0:
-                t0, ca, ka = last[1], last[2], int(last[3])
-                if not (math.isfinite(ca) and math.isfinite(clear)):
-                    sw_c, sw_k = clear, k
-                    sw_t = t if clear < 0.0 else math.nan
-                else:
-                    best, s, kk, cont = _sweep(last_pos, pos, t - t0, ca + radius,
-                                               clear + radius, radius, true, bound, rows,
-                                               solid, SWEEP_TOL_M, 0.01)
-                    if kk < 0:
-                        kk = ka if s == 0.0 else k
-                    sw_c, sw_k = best - radius, kk
-                    sw_t = t0 + cont * (t - t0) if cont >= 0.0 else math.nan
+                sw_c, sw_k, _when, contact = sweep_between(
+                    rows, last_pos, pos, last[1], t, radius, last[2], clear, int(last[3]), k,
+                    true, bound, solid)
                 if sw_c < clear:
                     rec_clear[j], rec_near[j] = sw_c, sw_k
-                contact = sw_t
         last[0], last[1], last[2], last[3] = 1.0, t, clear, k
         last_pos[:] = pos
         # the loop's checks
@@ -216,14 +171,8 @@ def run_steps(
             return j, COLLIDED, contact, wp, state
         if _dist(pos, final_goal, d) < goal_tol:
             return j, REACHED, contact, wp, state
-        dg = _dist(pos, route[wp], d)
-        if stall[2] != wp or dg < stall[0] - progress_m:
-            stall[3] = dg if stall[2] != wp else (dg if dg < stall[3] else stall[3])
-            stall[0], stall[1], stall[2] = dg, t, wp
-        else:
-            stall[3] = dg if dg < stall[3] else stall[3]
-            if t - stall[1] >= stall_s:
-                return j, STALLED, contact, wp, state
+        if stall_update(stall, _dist(pos, route[wp], d), t, wp, progress_m, stall_s):
+            return j, STALLED, contact, wp, state
         if j == n_steps:
             return j, END, contact, wp, state
         while wp < route.shape[0] - 1 and _dist(pos, route[wp], d) < accept:
@@ -251,13 +200,8 @@ class FastSteps:
         self.limits = (lim is not None, *(float(x) for x in (lim or (0.0, 0.0))))
         self.vehicle = (float(sc.dt_s), float(veh.params.max_step_s), veh._mrb, veh._ma,
                         veh._minv, veh._c)
-        on_tracks = [int(k) for m, k in enumerate(w.moving) if not w._cv[m]]
-        tracks = [np.asarray(w.obstacles[k].trajectory, dtype=np.float64) for k in on_tracks]
-        off = np.cumsum([0] + [len(tr) for tr in tracks]).astype(np.int64)
-        pts = (np.ascontiguousarray(np.concatenate(tracks)) if tracks
-               else np.zeros((0, sc.dims + 1)))
-        self.world = (w._true, w._grown, w._cv_rows, w._cv_c0, w._cv_v,
-                      np.array(on_tracks, dtype=np.int64), off, pts, w.appear,
+        self.world = (w._true, w._grown, w._cv_rows, w._cv_c0, w._cv_v, w._tr_rows,
+                      w._tr_off, w._tr_pts, w.appear,
                       float(w._all_from), w.bound_true, w._solid, w._envelope)
 
     def run(self, j: int) -> tuple[int, int, float]:

@@ -86,6 +86,54 @@ def _move(true: FloatArray, grown: FloatArray, rows: np.ndarray, c0: FloatArray,
             grown[k, C_VEL + i] = v[m, i]
 
 
+@njit(cache=True)
+def _interp(x: float, pts: FloatArray, col: int) -> float:  # pragma: no cover - compiled
+    """``np.interp(x, pts[:, 0], pts[:, col])`` for one ``x``, operation for operation as
+    numpy does it (the end values outside, the left point's value on it)."""
+    n = pts.shape[0]
+    if x < pts[0, 0]:
+        return pts[0, col]
+    if x >= pts[n - 1, 0]:
+        return pts[n - 1, col]
+    j = 0
+    while pts[j + 1, 0] <= x:
+        j += 1
+    if pts[j, 0] == x:
+        return pts[j, col]
+    slope = (pts[j + 1, col] - pts[j, col]) / (pts[j + 1, 0] - pts[j, 0])
+    v = slope * (x - pts[j, 0]) + pts[j, col]
+    if math.isnan(v):
+        v = slope * (x - pts[j + 1, 0]) + pts[j + 1, col]
+        if math.isnan(v) and pts[j, col] == pts[j + 1, col]:
+            v = pts[j, col]
+    return v
+
+
+@njit(cache=True)
+def _move_on_trajectories(true: FloatArray, grown: FloatArray, rows: np.ndarray,
+                          off: np.ndarray, pts: FloatArray, t: float,
+                          d: int) -> None:  # pragma: no cover - compiled
+    """Rows ``rows`` of both arrays to their trajectories at ``t`` (``pts[off[m]:off[m + 1]]``
+    the rows ``(t_s, x, y[, z])`` of the m-th): :meth:`Obstacle.position_at` and
+    :meth:`Obstacle.velocity_at`, number for number."""
+    for m in range(rows.shape[0]):
+        k = rows[m]
+        tr = pts[off[m]:off[m + 1]]
+        n = tr.shape[0]
+        moving = not (t < tr[0, 0] or t >= tr[n - 1, 0])
+        j = 0
+        if moving:
+            while tr[j + 1, 0] <= t:
+                j += 1
+        for i in range(d):
+            p = _interp(t, tr, 1 + i)
+            v = (tr[j + 1, 1 + i] - tr[j, 1 + i]) / (tr[j + 1, 0] - tr[j, 0]) if moving else 0.0
+            true[k, C_CENTER + i] = p
+            grown[k, C_CENTER + i] = p
+            true[k, C_VEL + i] = v
+            grown[k, C_VEL + i] = v
+
+
 # Long for a kernel: the earliest-contact search and the least-clearance search share the
 # evaluations, the Lipschitz bound and one explicit stack (numba has no recursion worth using).
 @njit(cache=True, nogil=True)
@@ -149,6 +197,26 @@ def _sweep(
         stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2], stack[top + 1, 3] = s0, sm, f0, fm
         top += 2  # the earlier half on top: searched first
     return best, best_s, best_k, contact
+
+
+@njit(cache=True)
+def sweep_between(
+    rows: np.ndarray, a: FloatArray, b: FloatArray, t0: float, t1: float, radius: float,
+    ca: float, cb: float, ka: int, kb: int, data: FloatArray, bound: FloatArray,
+    solid: FloatArray,
+) -> tuple[float, int, float, float]:  # pragma: no cover - compiled
+    """:meth:`World.sweep` from ``a`` at ``t0`` (clearance ``ca`` to obstacle ``ka``) to ``b``
+    at ``t1`` (``cb``, ``kb``) over the existing ``rows`` of ``data``, moved to ``t1``: the
+    fields of its :class:`Sweep` (least clearance, its obstacle, when, first contact or
+    NaN)."""
+    if rows.shape[0] == 0 or not (math.isfinite(ca) and math.isfinite(cb)):
+        return cb, kb, t1, (t1 if cb < 0.0 else math.nan)
+    best, s, k, contact = _sweep(a, b, t1 - t0, ca + radius, cb + radius, radius, data, bound,
+                                 rows, solid, SWEEP_TOL_M, 0.01)
+    if k < 0:
+        k = ka if s == 0.0 else kb
+    return (best - radius, k, t0 + s * (t1 - t0),
+            t0 + contact * (t1 - t0) if contact >= 0.0 else math.nan)
 
 
 class Sweep(NamedTuple):
@@ -226,9 +294,6 @@ class World:
         self._max_static_bound = (
             float(np.max(self.bound_grown[self.static])) if len(self.static) else 0.0
         )
-        self._cv = np.array(
-            [self.obstacles[k].trajectory is None for k in moving], dtype=bool
-        )
         # the constant-velocity ones move as one array operation (the loop runs every step)
         cv = [k for k in moving if self.obstacles[k].trajectory is None]
         self._cv_rows = np.array(cv, dtype=np.int64)
@@ -236,6 +301,14 @@ class World:
                                dtype=np.float64).reshape(len(cv), dims)
         self._cv_v = np.array([self.obstacles[k].velocity for k in cv],
                               dtype=np.float64).reshape(len(cv), dims)
+        # those on a trajectory: its rows (t_s, x, y[, z]) one after another, and where each
+        # one's start
+        tracks = [k for k in moving if self.obstacles[k].trajectory is not None]
+        pts = [np.asarray(self.obstacles[k].trajectory, dtype=np.float64) for k in tracks]
+        self._tr_rows = np.array(tracks, dtype=np.int64)
+        self._tr_off = np.cumsum([0] + [len(p) for p in pts]).astype(np.int64)
+        self._tr_pts = (np.ascontiguousarray(np.concatenate(pts)) if pts
+                        else np.zeros((0, dims + 1)))
         self._t_cached = math.nan
         self._all = np.arange(n, dtype=np.int64)  # from the last appearance on, all exist
         self._all_from = float(np.max(self.appear)) if n else -math.inf
@@ -249,17 +322,11 @@ class World:
         if t == self._t_cached or not len(self.moving):
             self._t_cached = t
             return
-        d = self.dims
         if len(self._cv_rows):
             _move(self._true, self._grown, self._cv_rows, self._cv_c0, self._cv_v, t)
-        for m, k in enumerate(self.moving):
-            if self._cv[m]:
-                continue
-            o = self.obstacles[k]
-            pos, vel = o.position_at(t), o.velocity_at(t)
-            for arr in (self._true, self._grown):
-                arr[k, C_CENTER : C_CENTER + d] = pos
-                arr[k, C_VEL : C_VEL + d] = vel
+        if len(self._tr_rows):
+            _move_on_trajectories(self._true, self._grown, self._tr_rows, self._tr_off,
+                                  self._tr_pts, t, self.dims)
         self._t_cached = t
 
     def existing(self, t: float) -> np.ndarray:
@@ -363,17 +430,11 @@ class World:
                radius: float, ends: tuple[float, float, int, int]) -> Sweep:
         """:meth:`sweep` over the existing ``rows``, the obstacles already moved to ``t1``."""
         ca, cb, ka, kb = ends
-        if rows.size == 0 or not (math.isfinite(ca) and math.isfinite(cb)):
-            return Sweep(cb, kb, t1, t1 if cb < 0.0 else math.nan)
-        best, s, k, contact = _sweep(np.asarray(a, dtype=np.float64),
-                                     np.asarray(b, dtype=np.float64), t1 - t0, ca + radius,
-                                     cb + radius, radius, self._true, self.bound_true,
-                                     np.asarray(rows, dtype=np.int64), self._solid,
-                                     SWEEP_TOL_M, 0.01)
-        if k < 0:
-            k = ka if s == 0.0 else kb
-        return Sweep(best - radius, int(k), t0 + s * (t1 - t0),
-                     t0 + contact * (t1 - t0) if contact >= 0.0 else math.nan)
+        c, k, t, contact = sweep_between(
+            np.asarray(rows, dtype=np.int64), np.asarray(a, dtype=np.float64),
+            np.asarray(b, dtype=np.float64), t0, t1, radius, ca, cb, ka, kb, self._true,
+            self.bound_true, self._solid)
+        return Sweep(c, int(k), t, contact)
 
     def sample(self, position: FloatArray, t: float, radius: float,
                last: tuple[FloatArray, float, float, int] | None
