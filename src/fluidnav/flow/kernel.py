@@ -20,7 +20,7 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 from ..errors import FlowError
-from ..geometry.superquadric import FloatArray, _as_points, gamma_grad_local
+from ..geometry.superquadric import FloatArray, _as_points, gamma_pow_local, grad_component
 from ..obstacles import C_AXES, C_CENTER, C_EXPS, C_ROT, C_VEL, ObstacleSet
 from .params import (
     COEF_MAX,
@@ -192,8 +192,8 @@ def weights_into(
     """
     nk = gam.shape[0]
     return _weights_ws(gam, tp, speed, vmax, w, np.empty(nk), np.empty(WEIGHT_NEAR, dtype=np.int64),
-                       np.empty(WEIGHT_NEAR), np.empty(WEIGHT_NEAR), np.empty(nk, dtype=np.bool_),
-                       np.empty(nk))
+                       np.empty(WEIGHT_NEAR), np.empty((2, WEIGHT_NEAR)),
+                       np.empty(nk, dtype=np.bool_), np.empty(nk))
 
 
 # Long for a kernel, as weights_into (whose body it is, in the caller's scratch arrays).
@@ -202,7 +202,8 @@ def _weights_ws(
     gam: FloatArray, tp: FloatArray, speed: float, vmax: float, w: FloatArray, ginv: FloatArray,
     near: np.ndarray, near_g: FloatArray, f_m: FloatArray, keep: np.ndarray, lw: FloatArray,
 ) -> int:  # pragma: no cover - compiled
-    """:func:`weights_into` in scratch: ``ginv``, ``keep``, ``lw`` (K,); the rest (WEIGHT_NEAR,)."""
+    """:func:`weights_into` in scratch: ``ginv``, ``keep``, ``lw`` (K,); ``near``, ``near_g``
+    (WEIGHT_NEAR,), ``f_m`` (2, WEIGHT_NEAR)."""
     nk = gam.shape[0]
     if nk == 1:
         w[0] = 1.0
@@ -230,9 +231,14 @@ def _weights_ws(
     cut = WEIGHT_TOL * speed / (8.0 * (speed + 2.0 * vmax)) / (2.0 * n_active)
     # B_k = num / den; the factors f_mi of J (i != m) are the same for every k outside J
     f_m_all = 1.0
+    ginv_j = f_m[1]  # J's ginv in a row (no gather in the loop over k)
     for j in range(1, n_near):
-        f_m[j] = 1.0 + gm * ginv[near[j]]
-        f_m_all *= f_m[j]
+        f_m[0, j] = 1.0 + gm * ginv[near[j]]
+        f_m_all *= f_m[0, j]
+        ginv_j[j] = ginv[near[j]]
+    g_j = near_g[n_near - 1]
+    tp_m = tp[m]
+    ginv_m = ginv[m]
     for k in range(nk):
         keep[k] = False
     wsum = 0.0
@@ -244,16 +250,16 @@ def _weights_ws(
         gk = g if g > G_FLOOR else G_FLOOR
         if k != m:
             num = tp[k] * (1.0 + gm * ginv[k])
-            den = tp[m] * (1.0 + gk * ginv[m])
-            if gk > near_g[n_near - 1]:  # k is not in J
+            den = tp_m * (1.0 + gk * ginv_m)
+            if gk > g_j:  # k is not in J
                 num *= f_m_all
                 for j in range(1, n_near):
-                    den *= 1.0 + gk * ginv[near[j]]
+                    den *= 1.0 + gk * ginv_j[j]
             else:
                 for j in range(1, n_near):
                     if near[j] != k:
-                        num *= f_m[j]
-                        den *= 1.0 + gk * ginv[near[j]]
+                        num *= f_m[0, j]
+                        den *= 1.0 + gk * ginv_j[j]
             if num <= cut * den:
                 continue
         keep[k] = True
@@ -298,8 +304,8 @@ def ubar_scratch(nk: int, d: int) -> tuple[np.ndarray, ...]:  # pragma: no cover
     """The scratch of :func:`_ubar_ws`, up to ``nk`` obstacles in ``d``-D (for many points)."""
     return (np.empty(nk), np.empty((nk, d)), np.empty(nk), np.empty(nk), np.empty(nk),
             np.empty(nk), np.empty(nk), np.empty(nk, dtype=np.bool_),
-            np.empty(WEIGHT_NEAR, dtype=np.int64), np.empty(WEIGHT_NEAR), np.empty(WEIGHT_NEAR),
-            np.empty((7, d)))
+            np.empty(WEIGHT_NEAR, dtype=np.int64), np.empty(WEIGHT_NEAR),
+            np.empty((2, WEIGHT_NEAR)), np.empty((8, d)))
 
 
 # One function, long: the hot path (ubar_point_into's body). Its passes (Gamma and normals,
@@ -335,21 +341,24 @@ def _ubar_ws(
             out[i] = u[i]
         return
 
-    # pass 1: Gamma, gradient (obstacle frame), distance to centre, per obstacle
+    # pass 1: Gamma, the powers of its gradient (obstacle frame), distance to centre
     gam = s_gam[:nk]
-    gl = s_gl[:nk]  # gradient in the obstacle's frame
+    gl = s_gl[:nk]  # the powers of the gradient, then (pass 2) the gradient, obstacle frame
     dd2 = s_dd2[:nk]  # squared distance to the centre
     tp = s_tp[:nk]
     x = vec[1]
     nrm = vec[2]  # gradient in the world frame, of the obstacle at hand
     reach = prm[P_INF]
     n_active = 0
+    dp = vec[7]
     for k in range(nk):
+        for j in range(d):
+            dp[j] = p[j] - obs[k, C_CENTER + j]
         dd = 0.0
         for i in range(d):
             acc = 0.0
             for j in range(d):
-                acc += (p[j] - obs[k, C_CENTER + j]) * obs[k, C_ROT + j * d + i]
+                acc += dp[j] * obs[k, C_ROT + j * d + i]
             x[i] = acc
             dd += acc * acc
         dd2[k] = dd
@@ -364,8 +373,9 @@ def _ubar_ws(
             gam[k] = math.inf
             continue
         n_active += 1
-        gam[k] = gamma_grad_local(x, obs[k, C_AXES : C_AXES + d], obs[k, C_EXPS : C_EXPS + d],
-                                  gl[k])
+        # the gradient's powers only: pass 2 makes the gradient of the weights kept
+        gam[k] = gamma_pow_local(x, obs[k, C_AXES : C_AXES + d], obs[k, C_EXPS : C_EXPS + d],
+                                 gl[k])
 
     if n_active == 0:
         for i in range(d):
@@ -425,6 +435,8 @@ def _ubar_ws(
     for k in range(nk):
         if w[k] == 0.0:
             continue
+        for j in range(d):
+            gl[k, j] = grad_component(gl[k, j], obs[k, C_AXES + j], obs[k, C_EXPS + j])
         for i in range(d):
             acc = 0.0
             for j in range(d):

@@ -29,6 +29,8 @@ __all__ = [
     "rotation_matrix",
     "rotation_matrix_2d",
     "gamma_grad_local",
+    "gamma_pow_local",
+    "grad_component",
     "gamma_local",
     "gradient_local",
 ]
@@ -102,19 +104,38 @@ def _spow(x: float, p: float) -> float:  # pragma: no cover - compiled
     return v if x > 0.0 else -v
 
 
+@njit(cache=True, inline="always")
+def gamma_pow_local(
+    x: FloatArray, axes: FloatArray, exps: FloatArray, pw: FloatArray
+) -> float:  # pragma: no cover - compiled
+    """Gamma at ``x`` (obstacle frame) and, into ``pw``, ``sign(u_i) |u_i|^(2 e_i - 1)``
+    (``u = x / s``): the gradient is ``2 e_i pw_i / s_i`` (:func:`grad_component`), left to
+    the caller that needs it (the flow needs it only for the weights it keeps)."""
+    g = 0.0
+    for i in range(x.shape[0]):
+        ui = x[i] / axes[i]
+        # |u|^(2e) = sign(u)|u|^(2e-1) u
+        p1 = _spow(ui, 2.0 * exps[i] - 1.0)
+        g += p1 * ui
+        pw[i] = p1
+    return g
+
+
+@njit(cache=True, inline="always")
+def grad_component(pw: float, axis: float, exp: float) -> float:  # pragma: no cover - compiled
+    """One component of Gamma's gradient (obstacle frame) from :func:`gamma_pow_local`'s
+    ``pw``: ``d/dx_i = 2 e_i sign(u_i) |u_i|^(2 e_i - 1) / s_i``."""
+    return 2.0 * exp * pw / axis
+
+
 @njit(cache=True)
 def gamma_grad_local(
     x: FloatArray, axes: FloatArray, exps: FloatArray, grad: FloatArray
 ) -> float:  # pragma: no cover - compiled
     """Gamma at ``x`` (obstacle frame) and, into ``grad``, its gradient in the same frame."""
-    g = 0.0
+    g = gamma_pow_local(x, axes, exps, grad)
     for i in range(x.shape[0]):
-        ui = x[i] / axes[i]
-        e2 = 2.0 * exps[i]
-        # |u|^(2e) and d/dx = 2e sign(u)|u|^(2e-1) / s
-        p1 = _spow(ui, e2 - 1.0)
-        g += p1 * ui
-        grad[i] = e2 * p1 / axes[i]
+        grad[i] = grad_component(grad[i], axes[i], exps[i])
     return g
 
 
