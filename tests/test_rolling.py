@@ -443,9 +443,12 @@ def test_chosen_is_the_best_evaluated(oset: ObstacleSet, heading: float,
         np.testing.assert_allclose(s.violation[done], res.violations[done], rtol=1e-12,
                                    atol=1e-15)
         np.testing.assert_allclose(s.paths[chosen[0]], res.predicted, rtol=1e-12)
-        # an abandoned candidate could not have been chosen
-        assert res.feasible or done.all()
-        assert np.all(~s.feasible[~done] | (s.cost[~done] >= res.cost * (1 - 1e-9)))
+        # an abandoned candidate could not have been chosen: infeasible with a feasible one
+        # found, or costlier; or, with none feasible, of no less violation
+        if res.feasible:
+            assert np.all(~s.feasible[~done] | (s.cost[~done] >= res.cost * (1 - 1e-9)))
+        else:
+            assert np.all(s.violation[~done] >= res.violation)
         assert np.all(np.isinf(res.violations[~done]))
     # and every candidate lies within the bounds
     c = opt.config
@@ -471,6 +474,22 @@ def test_pruning_does_not_change_the_answer(oset: ObstacleSet, heading: float,
     done = np.isfinite(fast.costs)
     np.testing.assert_array_equal(fast.costs[done], full.costs[done])
     assert np.all(np.isfinite(full.costs))
+
+
+def test_pruning_without_a_feasible_candidate() -> None:
+    # the goal behind the vehicle: no candidate can turn that fast, every one violates; those
+    # whose violation reaches the least known are abandoned, and the answer is the same
+    behind = START - np.array([40.0, 0.0, 0.0])
+    oset = ObstacleSet.from_obstacles([sphere((-20.0, 3.0, 10.0), 6.0)])
+    fast = optimizer().optimize(START, 0.0, 0.0, behind, oset)
+    full = optimizer(prune=False).optimize(START, 0.0, 0.0, behind, oset)
+    assert not full.feasible and not fast.feasible
+    assert (fast.params, fast.cost, fast.violation) == (full.params, full.cost, full.violation)
+    np.testing.assert_array_equal(fast.predicted, full.predicted)
+    done = np.isfinite(fast.violations)
+    np.testing.assert_array_equal(fast.violations[done], full.violations[done])
+    assert np.mean(~done) > 0.3
+    assert np.all(full.violations[~done] >= fast.violation)
 
 
 def test_pruning_abandons_most_candidates_here() -> None:

@@ -84,7 +84,8 @@ class RollingConfig:
         searches the grid every 0.5 s at dt 0.1 s.
     prune : bool
         Abandon a candidate's prediction as soon as it can no longer beat the best feasible
-        candidate found. It does not change the answer, only the work done
+        candidate found, or, while none is feasible, the least violation found (a violation
+        never decreases along the path). It does not change the answer, only the work done
         (``benchmarks/bench_rolling.py --no-prune`` measures the difference). Off, every
         candidate is scored in full (for diagnostics).
 

@@ -97,8 +97,9 @@ def _evaluate_batch(
     obs_t = _over_horizon(obs, n_flow, paths.shape[1] - 1, dt, p0.shape[0])
     return _evaluate_moved(
         p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm0, cands, dt, dpsi_max, dth_max,
-        theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, paths, cost, viol, cur, has_cur,
-    )
+        theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, math.inf, paths, cost, viol,
+        cur, has_cur,
+    )[0]
 
 
 @njit(cache=True)
@@ -140,13 +141,18 @@ def _evaluate_moved(
     swept: bool,
     prune: bool,
     bound: float,
+    vbound: float,
     paths: FloatArray,
     cost: FloatArray,
     viol: FloatArray,
     cur: FloatArray,
     has_cur: bool,
-) -> float:  # pragma: no cover - compiled
-    """:func:`_evaluate_batch` with the flow rows over the horizon, ``obs_t``, given."""
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """:func:`_evaluate_batch` with the flow rows over the horizon, ``obs_t``, given, and
+    ``vbound``, the least violation known while no candidate is feasible (inf for none):
+    with ``prune`` and no feasible candidate known, a candidate whose violation (which never
+    decreases along the path) reaches it is abandoned too. Returns the least cost of a
+    feasible candidate and the least violation of an infeasible one known."""
     d = p0.shape[0]
     m = cands.shape[0]
     n = paths.shape[1] - 1
@@ -293,6 +299,8 @@ def _evaluate_moved(
                         dn += (pos[i] - goal[i]) ** 2
                     # a relative slack keeps rounding from abandoning a tie
                     abandoned = length + w_s * turn + math.sqrt(dn) > bound * (1.0 + 1e-9)
+            elif prune and vio >= vbound:
+                abandoned = True  # an earlier candidate wins a tie: this one cannot win
         if abandoned:
             cost[c] = math.inf
             viol[c] = math.inf
@@ -302,9 +310,12 @@ def _evaluate_moved(
             dn += (pos[i] - goal[i]) ** 2
         cost[c] = length + math.sqrt(dn) + w_s * turn
         viol[c] = vio
-        if vio <= 0.0 and cost[c] < bound:
-            bound = cost[c]
-    return bound
+        if vio <= 0.0:
+            if cost[c] < bound:
+                bound = cost[c]
+        elif vio < vbound:
+            vbound = vio
+    return bound, vbound
 
 
 @njit(cache=True, inline="always")
@@ -434,10 +445,10 @@ def _search(
         cands[0, i] = warm[i]
     cands[1:g] = grid
     obs_t = _over_horizon(obs, n_flow, n, dt, d)
-    bound = _evaluate_moved(
+    bound, vbound = _evaluate_moved(
         p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[:g], dt, dpsi_max, dth_max,
-        theta_max, z_lo, z_hi, w_s, cruise, swept, prune, math.inf, paths[:g], cost[:g], viol[:g],
-        cur, has_cur,
+        theta_max, z_lo, z_hi, w_s, cruise, swept, prune, math.inf, math.inf, paths[:g],
+        cost[:g], viol[:g], cur, has_cur,
     )
     best = 0
     for c in range(1, g):
@@ -469,12 +480,13 @@ def _search(
             step[a] *= 0.5
         if cnt == 0:
             continue
-        found = _evaluate_moved(
+        found, vfound = _evaluate_moved(
             p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[m : m + cnt], dt, dpsi_max,
-            dth_max, theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, paths[:cnt],
-            cost[m : m + cnt], viol[m : m + cnt], cur, has_cur,
+            dth_max, theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, vbound,
+            paths[:cnt], cost[m : m + cnt], viol[m : m + cnt], cur, has_cur,
         )
         bound = min(bound, found)
+        vbound = min(vbound, vfound)
         for c in range(cnt):
             i = m + c
             if _better(viol[i] <= 0.0, cost[i], viol[i], viol[best] <= 0.0, cost[best],
