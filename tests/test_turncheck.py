@@ -135,3 +135,29 @@ def test_prediction_flags_entering_a_static_envelope() -> None:
     with pytest.raises(PlannerError, match="static"):
         predict_gaps([0, 0, 0], 0.0, 0.0, 1.5, [0.0], [0.0], none, none, np.zeros(0),
                      vehicle=VEH, static=disc, static_horizon_s=8.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(0.0, 8.0))
+def test_first_clear_stops_at_the_first_candidate_that_keeps_the_gap(seed: int,
+                                                                      need: float) -> None:
+    """The same gaps as predicting every candidate, up to the first that keeps ``stop_below``
+    and enters nothing; the rest are not predicted."""
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(1, 5))
+    centers = rng.uniform(-30.0, 30.0, (k, 3))
+    vels = rng.uniform(-1.5, 1.5, (k, 3))
+    radii = rng.uniform(1.0, 5.0, k)
+    rock = ObstacleSet.from_obstacles([sphere(rng.uniform(-20.0, 20.0, 3), 4.0)])
+    psi = rng.uniform(-math.pi, math.pi, 30)
+    theta = rng.uniform(-0.3, 0.3, 30)
+    args = ([0.0, 0.0, 0.0], 0.3, 0.0, 1.5, psi, theta, centers, vels, radii)
+    kw = dict(vehicle=VEH, stop_below=need, static=rock, static_horizon_s=10.0)
+    every = predict_gaps(*args, **kw)
+    first = predict_gaps(*args, first_clear=True, **kw)
+    ok = (every.gap >= need) & (every.entered < 0)
+    n = int(np.flatnonzero(ok)[0]) + 1 if ok.any() else len(psi)
+    for a, b in zip(first, every, strict=True):
+        np.testing.assert_array_equal(a[:n], b[:n])
+    assert np.isnan(first.gap[n:]).all() and np.isnan(first.t_s[n:]).all()
+    assert (first.obstacle[n:] == -1).all() and (first.entered[n:] == -2).all()

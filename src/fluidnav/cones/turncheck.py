@@ -37,7 +37,7 @@ def _predict_gaps(
     p0: FloatArray, psi0: float, theta0: float, r0: float, q0: float, speed: float,
     cand_psi: FloatArray, cand_theta: FloatArray, r_max: float, q_max: float,
     tau_yaw: float, tau_pitch: float, centers: FloatArray, vels: FloatArray,
-    radii: FloatArray, horizon_s: float, dt: float, stop_below: float,
+    radii: FloatArray, horizon_s: float, dt: float, stop_below: float, first_clear: bool,
     static: FloatArray, static_dims: int, static_horizon_s: float, cur: FloatArray,
     out_gap: FloatArray, out_k: np.ndarray, out_t: FloatArray, out_enter: np.ndarray,
 ) -> None:
@@ -91,6 +91,13 @@ def _predict_gaps(
         out_k[c] = best_k
         out_t[c] = best_t
         out_enter[c] = enter
+        if first_clear and best >= stop_below and enter < 0:
+            for rest in range(c + 1, cand_psi.shape[0]):  # not predicted
+                out_gap[rest] = math.nan
+                out_k[rest] = -1
+                out_t[rest] = math.nan
+                out_enter[rest] = -2
+            return
 
 
 def predict_gaps(
@@ -110,6 +117,7 @@ def predict_gaps(
     horizon_s: float = 20.0,
     dt_s: float = 0.5,
     stop_below: float = -math.inf,
+    first_clear: bool = False,
     static: ObstacleSet | None = None,
     static_horizon_s: float = 0.0,
     current: ArrayLike | None = None,
@@ -149,6 +157,11 @@ def predict_gaps(
         A candidate's prediction stops as soon as its gap is below this (m): its gap is then
         some value below ``stop_below``, not the minimum (faster when only the candidates
         that keep a gap matter); and once it enters a static envelope.
+    first_clear : bool
+        Stop at the first candidate, in the order given, that keeps a gap of at least
+        ``stop_below`` and enters no static envelope: the best one when the candidates come
+        in order of preference. Those after it are not predicted (gap and ``t_s`` NaN,
+        ``obstacle`` -1, ``entered`` -2).
     static : ObstacleSet, optional
         Obstacles checked for entering rather than by gap.
     static_horizon_s : float
@@ -191,7 +204,8 @@ def predict_gaps(
                   vehicle.max_pitch_rate, vehicle.yaw_time_constant_s,
                   vehicle.pitch_time_constant_s, ctr, vel, rad,
                   _positive("horizon_s", horizon_s), _positive("dt_s", dt_s),
-                  float(stop_below), rows, dim, sh, _drift(current, dim), gap, k, t, entered)
+                  float(stop_below), bool(first_clear), rows, dim, sh, _drift(current, dim), gap,
+                  k, t, entered)
     return TurnPrediction(gap, k, t, entered)
 
 

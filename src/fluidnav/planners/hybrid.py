@@ -270,14 +270,16 @@ class HybridPlanner:
                      ObstacleSet(np.ascontiguousarray(oset.data[static]), oset.dim))
 
     def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray,
-              stop_below: float = -math.inf) -> tuple[np.ndarray, np.ndarray]:
+              stop_below: float = -math.inf, first_clear: bool = False
+              ) -> tuple[np.ndarray, np.ndarray]:
         """Each candidate's least gap to a moving obstacle (-inf where it enters a static
-        envelope) and the row of the obstacle that sets it."""
+        envelope; with ``first_clear``, NaN after the first that keeps ``stop_below``) and the
+        row of the obstacle that sets it."""
         pred = predict_gaps(
             ob.position, ob.heading, ob.pitch, ob.speed, c_psi, c_theta, near.centers,
             near.velocities, near.radii, vehicle=self.vehicle, yaw_rate=ob.yaw_rate,
             pitch_rate=ob.pitch_rate, horizon_s=self.cone.horizon_s, stop_below=stop_below,
-            static=near.static, static_horizon_s=self.cone.static_horizon_s,
+            first_clear=first_clear, static=near.static, static_horizon_s=self.cone.static_horizon_s,
             current=ob.current,
         )
         entered = pred.entered >= 0
@@ -329,14 +331,18 @@ class HybridPlanner:
             c_psi = yaw
             c_theta = np.zeros_like(c_psi)
             units = np.stack([np.cos(c_psi), np.sin(c_psi)], axis=1)
-        gap, _ = self._gaps(ob, near, c_psi, c_theta, stop_below=need)
         w = want / max(float(np.linalg.norm(want)), 1e-12)
         score = np.arccos(np.clip(units @ w, -1.0, 1.0))
         if self._aim is not None:
             score = score + 0.5 * np.arccos(np.clip(units @ self._aim, -1.0, 1.0))
+        # the candidates in order of score (ties: in order), predicted up to the first that
+        # keeps the gap: the one of least score that does, as if all were predicted
+        order = np.argsort(score, kind="stable")
+        gap, _ = self._gaps(ob, near, c_psi[order], c_theta[order], stop_below=need,
+                            first_clear=True)
         ok = gap >= need
         if ok.any():
-            best = int(np.argmin(np.where(ok, score, np.inf)))
+            best = int(order[np.flatnonzero(ok)[0]])
         else:
             gap, _ = self._gaps(ob, near, c_psi, c_theta)  # the full minima, to rank them
             best = int(np.argmax(gap))
