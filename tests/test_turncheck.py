@@ -161,3 +161,25 @@ def test_first_clear_stops_at_the_first_candidate_that_keeps_the_gap(seed: int,
         np.testing.assert_array_equal(a[:n], b[:n])
     assert np.isnan(first.gap[n:]).all() and np.isnan(first.t_s[n:]).all()
     assert (first.obstacle[n:] == -1).all() and (first.entered[n:] == -2).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_largest_finds_the_candidate_of_largest_gap(seed: int) -> None:
+    """The first candidate of largest gap (entering counts as -inf), its gap in full, as when
+    every candidate is predicted; no other candidate has a larger reported gap."""
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(1, 5))
+    args = ([0.0, 0.0, 0.0], 0.3, 0.0, 1.5, rng.uniform(-math.pi, math.pi, 30),
+            rng.uniform(-0.3, 0.3, 30), rng.uniform(-30.0, 30.0, (k, 3)),
+            rng.uniform(-1.5, 1.5, (k, 3)), rng.uniform(1.0, 5.0, k))
+    rock = ObstacleSet.from_obstacles([sphere(rng.uniform(-20.0, 20.0, 3), 4.0)])
+    kw = dict(vehicle=VEH, static=rock, static_horizon_s=10.0)
+    every = predict_gaps(*args, **kw)
+    fast = predict_gaps(*args, largest=True, **kw)
+    full = np.where(every.entered >= 0, -math.inf, every.gap)
+    quick = np.where(fast.entered >= 0, -math.inf, fast.gap)
+    best = int(np.argmax(full))
+    assert int(np.argmax(quick)) == best
+    assert quick[best] == full[best]
+    assert (quick <= full).all()

@@ -38,7 +38,7 @@ def _predict_gaps(
     cand_psi: FloatArray, cand_theta: FloatArray, r_max: float, q_max: float,
     tau_yaw: float, tau_pitch: float, centers: FloatArray, vels: FloatArray,
     radii: FloatArray, horizon_s: float, dt: float, stop_below: float, first_clear: bool,
-    static: FloatArray, static_dims: int, static_horizon_s: float, cur: FloatArray,
+    largest: bool, static: FloatArray, static_dims: int, static_horizon_s: float, cur: FloatArray,
     out_gap: FloatArray, out_k: np.ndarray, out_t: FloatArray, out_enter: np.ndarray,
 ) -> None:
     n_steps = int(math.ceil(max(horizon_s, static_horizon_s) / dt))
@@ -46,6 +46,7 @@ def _predict_gaps(
     m = static.shape[0]
     prev = np.empty(m)
     here = np.empty(3)
+    lead = -math.inf  # with largest: the largest gap so far of a candidate that enters nothing
     for c in range(cand_psi.shape[0]):
         x, y, z = p0[0], p0[1], p0[2]
         psi, theta, r, q = psi0, theta0, r0, q0
@@ -73,6 +74,8 @@ def _predict_gaps(
                         best, best_k, best_t = g, k, t
             if best < stop_below or (enter >= 0 and stop_below > -math.inf):
                 break  # this candidate has failed; how badly does not matter
+            if largest and (best <= lead or enter >= 0):
+                break  # it cannot have the largest gap (an earlier one wins a tie)
             # the vehicle: rates lag their saturated commands, as in the kinematic model
             r_c = min(r_max, max(-r_max, gain * _wrap(cand_psi[c] - psi)))
             r += (r_c - r) * min(1.0, dt / tau_yaw)
@@ -87,6 +90,11 @@ def _predict_gaps(
             x += cur[0] * dt  # the water carries it (exactly nothing in still water)
             y += cur[1] * dt
             z += cur[2] * dt
+        if largest and enter < 0:
+            if best > lead:
+                lead = best
+            else:
+                best = -math.inf
         out_gap[c] = best
         out_k[c] = best_k
         out_t[c] = best_t
@@ -118,6 +126,7 @@ def predict_gaps(
     dt_s: float = 0.5,
     stop_below: float = -math.inf,
     first_clear: bool = False,
+    largest: bool = False,
     static: ObstacleSet | None = None,
     static_horizon_s: float = 0.0,
     current: ArrayLike | None = None,
@@ -162,6 +171,11 @@ def predict_gaps(
         ``stop_below`` and enters no static envelope: the best one when the candidates come
         in order of preference. Those after it are not predicted (gap and ``t_s`` NaN,
         ``obstacle`` -1, ``entered`` -2).
+    largest : bool
+        Only the candidate of largest gap among those that enter no static envelope matters:
+        a candidate's prediction stops once its gap is no larger than the largest of those
+        before it (the earlier one wins a tie) or once it enters one; such a candidate's gap
+        is ``-inf`` (unless it entered), and the first of largest gap has its gap in full.
     static : ObstacleSet, optional
         Obstacles checked for entering rather than by gap.
     static_horizon_s : float
@@ -204,8 +218,8 @@ def predict_gaps(
                   vehicle.max_pitch_rate, vehicle.yaw_time_constant_s,
                   vehicle.pitch_time_constant_s, ctr, vel, rad,
                   _positive("horizon_s", horizon_s), _positive("dt_s", dt_s),
-                  float(stop_below), bool(first_clear), rows, dim, sh, _drift(current, dim), gap,
-                  k, t, entered)
+                  float(stop_below), bool(first_clear), bool(largest), rows, dim, sh,
+                  _drift(current, dim), gap, k, t, entered)
     return TurnPrediction(gap, k, t, entered)
 
 

@@ -270,8 +270,8 @@ class HybridPlanner:
                      ObstacleSet(np.ascontiguousarray(oset.data[static]), oset.dim))
 
     def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray,
-              stop_below: float = -math.inf, first_clear: bool = False
-              ) -> tuple[np.ndarray, np.ndarray]:
+              stop_below: float = -math.inf, first_clear: bool = False,
+              largest: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Each candidate's least gap to a moving obstacle (-inf where it enters a static
         envelope; with ``first_clear``, NaN after the first that keeps ``stop_below``) and the
         row of the obstacle that sets it."""
@@ -279,7 +279,7 @@ class HybridPlanner:
             ob.position, ob.heading, ob.pitch, ob.speed, c_psi, c_theta, near.centers,
             near.velocities, near.radii, vehicle=self.vehicle, yaw_rate=ob.yaw_rate,
             pitch_rate=ob.pitch_rate, horizon_s=self.cone.horizon_s, stop_below=stop_below,
-            first_clear=first_clear, static=near.static, static_horizon_s=self.cone.static_horizon_s,
+            first_clear=first_clear, largest=largest, static=near.static, static_horizon_s=self.cone.static_horizon_s,
             current=ob.current,
         )
         entered = pred.entered >= 0
@@ -344,7 +344,8 @@ class HybridPlanner:
         if ok.any():
             best = int(order[np.flatnonzero(ok)[0]])
         else:
-            gap, _ = self._gaps(ob, near, c_psi, c_theta)  # the full minima, to rank them
+            # the largest gap (of one predicted in full; the rest cannot have it)
+            gap, _ = self._gaps(ob, near, c_psi, c_theta, largest=True)
             best = int(np.argmax(gap))
             if gap[best] <= gap_w[0]:
                 best = -1  # nothing does better than what was wanted
