@@ -6,7 +6,7 @@
   3x);
 - the flow with 100 obstacles in view against 20 (target: at most 3x): obstacles of 1 to 4 m
   spread within 60 m of the point (the sensor's range), half spheres, half boxes; the weights
-  that cannot move the flow by 1e-9 of its speed are left out (``flow.kernel.weights_into``).
+  that cannot move the flow by 1e-9 of its speed are left out (``flow.weighting.weights_into``).
 
 Timings are the least of repeated runs of thread CPU time (a shared machine slows a process
 down more than it lengthens its CPU time); the wall-clock medians are printed beside them.
@@ -29,7 +29,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 import fluidnav as fn  # noqa: E402
 from _timing import command_times, target  # noqa: E402
 from fluidnav.flow import ubar_point_into  # noqa: E402
-from fluidnav.flow.kernel import weights_into  # noqa: E402
+from fluidnav.flow.weighting import weights_into  # noqa: E402
 
 EXE = Path(sys.executable).with_name("fluidnav")
 STARTUP_S = 0.3  # the target of each

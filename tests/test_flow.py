@@ -385,7 +385,7 @@ def test_bad_points_are_errors() -> None:
         integrate_point_model((0, 0, 0), (1, 0, 0), [], FlowParams(), dt=0, tol=1, max_steps=3)
 
 
-# -- the weights left out (kernel.weights_into) ------------------------------------------------
+# -- the weights left out (weighting.weights_into) ---------------------------------------------
 
 
 def _crowd(k: int, rng: np.random.Generator, radius: float = 60.0) -> list[Obstacle]:
@@ -411,8 +411,8 @@ def _crowd(k: int, rng: np.random.Generator, radius: float = 60.0) -> list[Obsta
 def test_weights_left_out_move_the_flow_by_at_most_1e_9_of_its_speed(
     k: int, seed: int, params: FlowParams
 ) -> None:
-    from fluidnav.flow.kernel import weights_into
     from fluidnav.flow.params import WEIGHT_TOL
+    from fluidnav.flow.weighting import weights_into
 
     rng = np.random.default_rng(seed)
     oset = ObstacleSet.from_obstacles(_crowd(k, rng))
@@ -435,8 +435,8 @@ def test_weights_left_out_move_the_flow_by_at_most_1e_9_of_its_speed(
 def test_weights_left_out_add_up_to_less_than_the_bound(
     gammas: list[float], speed: float, vmax: float
 ) -> None:
-    from fluidnav.flow.kernel import weights_into
     from fluidnav.flow.params import WEIGHT_NEAR, WEIGHT_TOL
+    from fluidnav.flow.weighting import weights_into
 
     gam = np.array(gammas)
     w = np.empty(len(gam))
@@ -454,7 +454,7 @@ def test_weights_left_out_add_up_to_less_than_the_bound(
 
 def test_few_weights_are_all_computed_as_before() -> None:
     """Up to WEIGHT_NEAR active obstacles, weights_into is the plain loop, bit for bit."""
-    from fluidnav.flow.kernel import _weights_all, weights_into
+    from fluidnav.flow.weighting import _weights_all, weights_into
 
     rng = np.random.default_rng(5)
     for k in range(2, 9):

@@ -15,7 +15,7 @@ from ..obstacles import ObstacleSet, gamma_row
 from ..vehicles.params import VehicleParams
 from .cone import _positive, _vector
 
-__all__ = ["TurnPrediction", "predict_gaps"]
+__all__ = ["TurnPrediction", "predict_gaps", "predict_gaps_prepared"]
 
 
 class TurnPrediction(NamedTuple):
@@ -208,18 +208,36 @@ def predict_gaps(
     if dim == 2:
         p = np.append(p, 0.0)
     rows, sh = _static_rows(static, dim, static_horizon_s)
-    gap = np.empty(ch.shape[0])
-    k = np.empty(ch.shape[0], dtype=np.int64)
-    t = np.empty(ch.shape[0])
-    entered = np.empty(ch.shape[0], dtype=np.int64)
-    _predict_gaps(p, float(heading), float(pitch) if dim == 3 else 0.0, float(yaw_rate),
-                  float(pitch_rate) if dim == 3 else 0.0, _positive("speed", speed), ch,
-                  cp if dim == 3 else np.zeros_like(cp), vehicle.max_yaw_rate,
-                  vehicle.max_pitch_rate, vehicle.yaw_time_constant_s,
-                  vehicle.pitch_time_constant_s, ctr, vel, rad,
-                  _positive("horizon_s", horizon_s), _positive("dt_s", dt_s),
-                  float(stop_below), bool(first_clear), bool(largest), rows, dim, sh,
-                  _drift(current, dim), gap, k, t, entered)
+    return predict_gaps_prepared(
+        p, float(heading), float(pitch) if dim == 3 else 0.0, _positive("speed", speed), ch,
+        cp if dim == 3 else np.zeros_like(cp), ctr, vel, rad, vehicle, float(yaw_rate),
+        float(pitch_rate) if dim == 3 else 0.0, _positive("horizon_s", horizon_s),
+        _positive("dt_s", dt_s), float(stop_below), bool(first_clear), bool(largest), rows,
+        dim, sh, _drift(current, dim))
+
+
+def predict_gaps_prepared(
+    p3: FloatArray, heading: float, pitch: float, speed: float, cand_heading: FloatArray,
+    cand_pitch: FloatArray, centers3: FloatArray, velocities3: FloatArray, radii: FloatArray,
+    vehicle: VehicleParams, yaw_rate: float, pitch_rate: float, horizon_s: float, dt_s: float,
+    stop_below: float, first_clear: bool, largest: bool, static_rows: FloatArray,
+    static_dims: int, static_horizon_s: float, current3: FloatArray,
+) -> TurnPrediction:
+    """:func:`predict_gaps` on inputs it has checked and laid out, for a caller that predicts
+    several times a cycle: ``p3``, ``centers3``, ``velocities3``, ``current3`` with three
+    columns (z = 0 in 2-D, as ``pitch``, ``pitch_rate`` and ``cand_pitch``), contiguous float
+    arrays; ``static_rows`` the static envelopes' rows (``ObstacleSet.data``, ``(0, 21)`` for
+    none) in ``static_dims`` dimensions. No checks."""
+    n = cand_heading.shape[0]
+    gap = np.empty(n)
+    k = np.empty(n, dtype=np.int64)
+    t = np.empty(n)
+    entered = np.empty(n, dtype=np.int64)
+    _predict_gaps(p3, heading, pitch, yaw_rate, pitch_rate, speed, cand_heading, cand_pitch,
+                  vehicle.max_yaw_rate, vehicle.max_pitch_rate, vehicle.yaw_time_constant_s,
+                  vehicle.pitch_time_constant_s, centers3, velocities3, radii, horizon_s, dt_s,
+                  stop_below, first_clear, largest, static_rows, static_dims, static_horizon_s,
+                  current3, gap, k, t, entered)
     return TurnPrediction(gap, k, t, entered)
 
 

@@ -25,7 +25,7 @@ COEF_MAX = 2.0  # saturation of the coefficients inside an envelope
 # would be set by the rounding of n (1e-16) rather than by the geometry
 VERTICAL = 1e-6
 # the weights of the obstacles that cannot move the flow by more than this fraction of its
-# speed are left out (kernel.weights_into: a bound, not an estimate)
+# speed are left out (weighting.weights_into: a bound, not an estimate)
 WEIGHT_TOL = 1e-9
 WEIGHT_NEAR = 8  # how many of the nearest obstacles that bound uses
 

@@ -38,11 +38,13 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
+from numba import njit
 
-from ..cones import ConeConfig, assess, cone_geometry, predict_gaps
+from ..cones import ConeConfig, assess, cone_geometry
+from ..cones.turncheck import predict_gaps_prepared
 from ..flow import FlowParams
 from ..geometry.radius import bounding_radius
-from ..obstacles import ObstacleSet
+from ..obstacles import C_CENTER, C_VEL, ObstacleSet
 from ..vehicles.params import VehicleParams
 from ._escape import Escape
 from .base import Command, Observation, Planner, register
@@ -55,18 +57,57 @@ __all__ = ["HybridPlanner"]
 
 
 class _Near(NamedTuple):
+    """What the turn check looks at in one cycle, laid out for ``predict_gaps_prepared``."""
+
     rows: np.ndarray  # moving obstacles: rows in the observation's ObstacleSet
-    centers: np.ndarray
-    velocities: np.ndarray
+    centers: np.ndarray  # (K, 3), z = 0 in 2-D
+    velocities: np.ndarray  # (K, 3)
     radii: np.ndarray
     static_rows: np.ndarray  # static ones: rows in the observation's ObstacleSet
-    static: ObstacleSet
+    static: np.ndarray  # their rows of ObstacleSet.data
+    position: np.ndarray  # (3,), the vehicle's
+    current: np.ndarray  # (3,), the water's
 
 
-def _row_norms(x: np.ndarray) -> np.ndarray:
-    """``np.linalg.norm(x, axis=1)``, bit for bit (it is ``sqrt(sum(x * x, axis=1))`` for real
-    ``x``), without its checks."""
-    return np.sqrt(np.add.reduce(x * x, axis=1))
+@njit(cache=True)
+def _near_rows(
+    data: np.ndarray, dim: int, p: np.ndarray, speed: float, radii: np.ndarray,
+    horizon_s: float, gap_m: float, static: bool, static_reach: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
+    """The rows of :meth:`HybridPlanner._near`: moving ones with ``||c - p|| - r`` below
+    ``(speed + ||v||) horizon_s + gap_m`` (their centres, velocities with three columns, and
+    radii ``radii``), and, with ``static``, static ones with it below ``static_reach``."""
+    nk = data.shape[0]
+    rows = np.empty(nk, dtype=np.int64)
+    ctr = np.zeros((nk, 3))
+    vel = np.zeros((nk, 3))
+    rad = np.empty(nk)
+    srows = np.empty(nk, dtype=np.int64)
+    n_m = 0
+    n_s = 0
+    for k in range(nk):
+        moving = False
+        d2 = 0.0
+        v2 = 0.0
+        for i in range(dim):
+            vi = data[k, C_VEL + i]
+            moving = moving or vi != 0.0
+            x = data[k, C_CENTER + i] - p[i]
+            d2 += x * x
+            v2 += vi * vi
+        gap = math.sqrt(d2) - radii[k]
+        if moving:
+            if gap < (speed + math.sqrt(v2)) * horizon_s + gap_m:
+                rows[n_m] = k
+                for i in range(dim):
+                    ctr[n_m, i] = data[k, C_CENTER + i]
+                    vel[n_m, i] = data[k, C_VEL + i]
+                rad[n_m] = radii[k]
+                n_m += 1
+        elif static and gap < static_reach:
+            srows[n_s] = k
+            n_s += 1
+    return rows[:n_m], ctr[:n_m], vel[:n_m], rad[:n_m], srows[:n_s]
 
 
 def _ground(ob: Observation) -> np.ndarray:
@@ -252,22 +293,20 @@ class HybridPlanner:
         oset = ob.obstacles
         if cfg.gap_m <= 0.0 or not len(oset):
             return None
-        p = np.asarray(ob.position, dtype=np.float64)
-        is_moving = np.any(oset.velocities != 0.0, axis=1)
-        moving = np.flatnonzero(is_moving)
-        pb, vb, rad = oset.centers[moving], oset.velocities[moving], radii[moving]
-        dist = _row_norms(oset.centers - p)  # every row's at once: the same numbers
-        reach = (ob.speed + _row_norms(vb)) * cfg.horizon_s + cfg.gap_m
-        near = dist[moving] - rad < reach
-        static = np.flatnonzero(~is_moving) if cfg.static_horizon_s > 0.0 else moving[:0]
-        if static.size:
-            bound = self._radii_of(oset)[static]
-            d = dist[static] - bound
-            static = static[d < ob.speed * cfg.static_horizon_s + 1.0]
-        if not near.any() and not static.size:
+        p = np.zeros(3)
+        p[: oset.dim] = ob.position
+        # the bounding radii: ``radii`` has those of the moving rows, _radii_of all of them
+        rows, ctr, vel, rad, static = _near_rows(
+            oset.data, oset.dim, p, float(ob.speed),
+            self._radii_of(oset) if cfg.static_horizon_s > 0.0 else radii, float(cfg.horizon_s),
+            float(cfg.gap_m), cfg.static_horizon_s > 0.0,
+            float(ob.speed * cfg.static_horizon_s + 1.0))
+        if not rows.size and not static.size:
             return None
-        return _Near(moving[near], pb[near], vb[near], rad[near], static,
-                     ObstacleSet(np.ascontiguousarray(oset.data[static]), oset.dim))
+        cur = np.zeros(3)
+        if ob.current is not None:
+            cur[: oset.dim] = np.asarray(ob.current, dtype=np.float64).ravel()
+        return _Near(rows, ctr, vel, rad, static, oset.data[static], p, cur)
 
     def _gaps(self, ob: Observation, near: _Near, c_psi: np.ndarray, c_theta: np.ndarray,
               stop_below: float = -math.inf, first_clear: bool = False,
@@ -275,13 +314,15 @@ class HybridPlanner:
         """Each candidate's least gap to a moving obstacle (-inf where it enters a static
         envelope; with ``first_clear``, NaN after the first that keeps ``stop_below``) and the
         row of the obstacle that sets it."""
-        pred = predict_gaps(
-            ob.position, ob.heading, ob.pitch, ob.speed, c_psi, c_theta, near.centers,
-            near.velocities, near.radii, vehicle=self.vehicle, yaw_rate=ob.yaw_rate,
-            pitch_rate=ob.pitch_rate, horizon_s=self.cone.horizon_s, stop_below=stop_below,
-            first_clear=first_clear, largest=largest, static=near.static, static_horizon_s=self.cone.static_horizon_s,
-            current=ob.current,
-        )
+        three = self.dims == 3
+        pred = predict_gaps_prepared(
+            near.position, float(ob.heading), float(ob.pitch) if three else 0.0,
+            float(ob.speed), np.ascontiguousarray(c_psi, dtype=np.float64),
+            np.ascontiguousarray(c_theta, dtype=np.float64) if three else np.zeros(len(c_psi)),
+            near.centers, near.velocities, near.radii, self.vehicle, float(ob.yaw_rate),
+            float(ob.pitch_rate) if three else 0.0, float(self.cone.horizon_s), 0.5,
+            float(stop_below), first_clear, largest, near.static, self.dims,
+            float(self.cone.static_horizon_s), near.current)
         entered = pred.entered >= 0
         gap = np.where(entered, -math.inf, pred.gap)
         rows = np.full(gap.shape, -1, dtype=np.int64)
