@@ -283,11 +283,13 @@ class HybridPlanner:
             self.dims == 3) else 0.0
         return psi, max(-self.vehicle.max_pitch, min(self.vehicle.max_pitch, theta))
 
-    def _near(self, ob: Observation, radii: np.ndarray) -> _Near | None:
+    def _near(self, ob: Observation, radii: np.ndarray, every: np.ndarray | None = None
+              ) -> _Near | None:
         """The obstacles the turn check must look at, or None when there are none.
 
         Moving ones that could come within ``cone.gap_m`` in ``cone.horizon_s``; static ones
-        the vehicle could reach in ``cone.static_horizon_s``.
+        the vehicle could reach in ``cone.static_horizon_s``. ``radii``: the moving rows'
+        bounding radii; ``every``: every row's, if :meth:`_radii_of` was asked already.
         """
         cfg = self.cone
         oset = ob.obstacles
@@ -295,10 +297,10 @@ class HybridPlanner:
             return None
         p = np.zeros(3)
         p[: oset.dim] = ob.position
-        # the bounding radii: ``radii`` has those of the moving rows, _radii_of all of them
+        if cfg.static_horizon_s > 0.0:
+            radii = self._radii_of(oset) if every is None else every
         rows, ctr, vel, rad, static = _near_rows(
-            oset.data, oset.dim, p, float(ob.speed),
-            self._radii_of(oset) if cfg.static_horizon_s > 0.0 else radii, float(cfg.horizon_s),
+            oset.data, oset.dim, p, float(ob.speed), radii, float(cfg.horizon_s),
             float(cfg.gap_m), cfg.static_horizon_s > 0.0,
             float(ob.speed * cfg.static_horizon_s + 1.0))
         if not rows.size and not static.size:
@@ -405,18 +407,20 @@ class HybridPlanner:
         oset = ob.obstacles
         evasion = None
         radii = np.zeros(len(oset))
+        every = None  # every row's bounding radius, when looked up
         if self.cone.enabled and len(oset):
             vel = oset.velocities
             moving = np.any(vel != 0.0, axis=1)
             if moving.any():
-                radii[moving] = self._radii_of(oset)[moving]
+                every = self._radii_of(oset)
+                radii[moving] = every[moving]
                 evasion = assess(
                     ob.position, _ground(ob), oset, radii, config=self.cone,
                     omega_max=self.vehicle.omega_max(self.dims), speed=self.vehicle.speed_mps,
                     desired_velocity=proposal.direction * ob.speed,
                 )
         p = np.asarray(ob.position, dtype=np.float64)
-        near = self._near(ob, radii) if self.cone.enabled else None
+        near = self._near(ob, radii, every) if self.cone.enabled else None
         held = None
         if self.cone.enabled and len(oset) and self._evading is not None:
             held = self._hold(ob, proposal, radii, None if evasion is None else evasion.threat)
