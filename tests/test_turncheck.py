@@ -183,3 +183,16 @@ def test_largest_finds_the_candidate_of_largest_gap(seed: int) -> None:
     assert int(np.argmax(quick)) == best
     assert quick[best] == full[best]
     assert (quick <= full).all()
+
+
+def test_largest_stops_the_headings_that_cannot_win() -> None:
+    """A vessel dead ahead: turning away (first) keeps the largest gap; every heading after it
+    that comes nearer is stopped and reported -inf, and the answer is the full prediction's."""
+    psi = np.radians([90.0, 0.0, 10.0, -10.0, 60.0])
+    args = ([0.0, 0.0, 0.0], 0.0, 0.0, 1.5, psi, np.zeros(5), [[40.0, 0.0, 0.0]],
+            [[-1.0, 0.0, 0.0]], [3.0])
+    every = predict_gaps(*args, vehicle=VEH)
+    fast = predict_gaps(*args, vehicle=VEH, largest=True)
+    assert int(np.argmax(every.gap)) == 0
+    assert fast.gap[0] == every.gap[0]
+    assert np.isneginf(fast.gap[1:]).all() and np.isfinite(every.gap[1:]).all()
