@@ -95,8 +95,9 @@ def ubar_scratch(nk: int, d: int) -> tuple[np.ndarray, ...]:  # pragma: no cover
 
 # One function, long: the hot path (ubar_point_into's body). Its passes (Gamma and normals,
 # weights, reference velocity, modulation) share per-obstacle scratch arrays, allocated by the
-# caller (once for many points) and read in the order written; it is kept whole and unchanged
-# so that the field (and every trajectory) stays the same bit for bit.
+# caller (once for many points) and read in the order written; it is kept whole, each value
+# made by the same operations in the same order, so that the field (and every trajectory) stays
+# the same bit for bit.
 @njit(cache=True)
 def _ubar_ws(
     p: FloatArray, goal: FloatArray, obs: FloatArray, prm: FloatArray, out: FloatArray,

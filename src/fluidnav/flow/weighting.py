@@ -19,6 +19,13 @@ from .params import G_FLOOR, WEIGHT_NEAR, WEIGHT_TOL
 __all__ = ["weights_into"]
 
 
+@njit(cache=True, inline="always")
+def _gap(gam_k: float) -> float:  # pragma: no cover - compiled
+    """``g = max(Gamma - 1, G_FLOOR)``, what the weights are made of."""
+    g = gam_k - 1.0
+    return g if g > G_FLOOR else G_FLOOR
+
+
 @njit(cache=True)
 def _weights_all(gam: FloatArray, tp: FloatArray, w: FloatArray) -> None:  # pragma: no cover
     """Every normalised weight (P 7) into ``w``: ``w_k = tp_k / prod_{i != k} f_ki``,
@@ -33,15 +40,13 @@ def _weights_all_ws(gam: FloatArray, tp: FloatArray, w: FloatArray, ginv: FloatA
     """:func:`_weights_all` in the caller's scratch arrays (each of ``gam``'s length)."""
     nk = gam.shape[0]
     for k in range(nk):
-        g = gam[k] - 1.0
-        ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
+        ginv[k] = tp[k] / _gap(gam[k]) if tp[k] > 0.0 else 0.0
     wsum = 0.0
     for k in range(nk):
         w[k] = 0.0
         if tp[k] == 0.0:
             continue
-        g = gam[k] - 1.0
-        gk = g if g > G_FLOOR else G_FLOOR
+        gk = _gap(gam[k])
         prod = 1.0
         for i in range(nk):
             if i != k:
@@ -74,8 +79,7 @@ def _weights_log_ws(gam: FloatArray, tp: FloatArray, ginv: FloatArray, keep: np.
         lw[k] = -math.inf
         if not keep[k]:
             continue
-        g = gam[k] - 1.0
-        gk = g if g > G_FLOOR else G_FLOOR
+        gk = _gap(gam[k])
         s = math.log(tp[k])
         for i in range(nk):
             if i != k:
@@ -161,12 +165,11 @@ def _weights_ws(
     n_near = 0  # near: the least g first
     n_active = 0
     for k in range(nk):
-        g = gam[k] - 1.0
-        ginv[k] = tp[k] / (g if g > G_FLOOR else G_FLOOR) if tp[k] > 0.0 else 0.0
+        ginv[k] = tp[k] / _gap(gam[k]) if tp[k] > 0.0 else 0.0
         if tp[k] == 0.0:
             continue
         n_active += 1
-        gk = g if g > G_FLOOR else G_FLOOR
+        gk = _gap(gam[k])
         if n_near < WEIGHT_NEAR or gk < near_g[n_near - 1]:
             j = n_near if n_near < WEIGHT_NEAR else WEIGHT_NEAR - 1
             while j > 0 and near_g[j - 1] > gk:
@@ -196,8 +199,7 @@ def _weights_ws(
         w[k] = 0.0
         if tp[k] == 0.0:
             continue
-        g = gam[k] - 1.0
-        gk = g if g > G_FLOOR else G_FLOOR
+        gk = _gap(gam[k])
         if k != m:
             num = tp[k] * (1.0 + gm * ginv[k])
             den = tp_m * (1.0 + gk * ginv_m)

@@ -480,13 +480,12 @@ def _search(
             step[a] *= 0.5
         if cnt == 0:
             continue
-        found, vfound = _evaluate_moved(
+        # the bounds come back lowered by the batch's candidates
+        bound, vbound = _evaluate_moved(
             p0, psi0, th0, goal, obs, obs_t, n_flow, reach, prm, cands[m : m + cnt], dt, dpsi_max,
             dth_max, theta_max, z_lo, z_hi, w_s, cruise, swept, prune, bound, vbound,
             paths[:cnt], cost[m : m + cnt], viol[m : m + cnt], cur, has_cur,
         )
-        bound = min(bound, found)
-        vbound = min(vbound, vfound)
         for c in range(cnt):
             i = m + c
             if _better(viol[i] <= 0.0, cost[i], viol[i], viol[best] <= 0.0, cost[best],
