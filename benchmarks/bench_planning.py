@@ -6,7 +6,9 @@ Each cycle (sensing, rolling, cone, LOS, MPC) is timed twice over, in two runs o
 episode: by the wall clock (``EpisodeResult.planning_s``) and by the thread's CPU time (the
 episode's clock swapped for ``time.thread_time`` in this process only; on a shared machine a
 cycle's CPU time is the steadier figure). Each is the least of ``REPEAT`` runs' medians and 95th
-percentiles. Targets (issue 14): median < 0.3 ms, p95 < 1 ms.
+percentiles. Targets (issue 14): median < 0.3 ms, p95 < 1 ms. Last, the same cycles with only
+the time spent inside the compiled kernels counted (``_timing.KernelClock``): the least a cycle
+could cost if no Python ran round its kernels.
 
 Run: .venv/bin/python benchmarks/bench_planning.py
 """
@@ -26,7 +28,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 
 import fluidnav.sim.episode as episode  # noqa: E402
-from _timing import target  # noqa: E402
+from _timing import KernelClock, target  # noqa: E402
 from fluidnav.scenarios.load import load_file  # noqa: E402
 from fluidnav.sim.config import Scenario, SensorConfig  # noqa: E402
 from fluidnav.sim.result import EpisodeResult  # noqa: E402
@@ -54,15 +56,21 @@ def main() -> None:
     sc = load_file(HERE / "scenarios" / "planning-20.yaml").scenario
     sc = replace(sc, sensor=SensorConfig(range_m=1000.0))  # all 20 known in every cycle
     episode.run_episode(replace(sc, t_max_s=5.0))  # compile and warm the caches
-    figs: dict[str, list[float]] = {k: [] for k in ("wmed", "wp95", "cmed", "cp95", "cpu")}
+    figs: dict[str, list[float]] = {
+        k: [] for k in ("wmed", "wp95", "cmed", "cp95", "cpu", "kmed", "kp95")}
     for _ in range(REPEAT):
         wall, r, _ = cycles(sc, time.perf_counter)
         cpu, _, ep_cpu = cycles(sc, time.thread_time)
+        # the compiled kernels alone, cycle by cycle: the floor of a cycle with no Python
+        with KernelClock() as kc:
+            floor, _, _ = cycles(sc, kc.read)
         figs["wmed"].append(float(np.median(wall)))
         figs["wp95"].append(float(np.percentile(wall, 95)))
         figs["cmed"].append(float(np.median(cpu)))
         figs["cp95"].append(float(np.percentile(cpu, 95)))
         figs["cpu"].append(ep_cpu)
+        figs["kmed"].append(float(np.median(floor)))
+        figs["kp95"].append(float(np.percentile(floor, 95)))
     best = {k: min(v) for k, v in figs.items()}
     print(f"planning cycle, 20 known obstacles ({len(sc.obstacles)} in the scene, "
           f"{sum(o.is_moving for o in sc.obstacles)} moving), hybrid + rolling + MPC,"
@@ -75,6 +83,9 @@ def main() -> None:
         print(f"  while evading ({int(evade.sum())} cycles): median wall "
               f"{np.median(r.planning_s[evade] * 1e3):.3f} ms")
     print(f"  whole episode {best['cpu']:.2f} s CPU for {r.t[-1]:.0f} s simulated")
+    print(f"  of a cycle, the compiled kernels alone (CPU, dispatch included; the least a cycle "
+          f"with no Python round them could cost): median {best['kmed'] * 1e3:.3f} ms, "
+          f"p95 {best['kp95'] * 1e3:.3f} ms")
     print(target("median cycle (CPU)", best["cmed"], MEDIAN_MS * 1e-3, "ms"))
     print(target("p95 cycle (CPU)", best["cp95"], P95_MS * 1e-3, "ms"))
     print(target("median cycle (wall)", best["wmed"], MEDIAN_MS * 1e-3, "ms"))
