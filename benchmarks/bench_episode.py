@@ -74,7 +74,7 @@ def kernel_time(scene: Path) -> float:
     for _ in range(3):
         with KernelClock() as kc:
             run_episode(sc)
-        best = min(best, kc.total)
+            best = min(best, kc.read())
     return best
 
 
