@@ -147,3 +147,69 @@ def test_the_loader_is_left_alone_where_numba_differs() -> None:
     own = Cache.load_overload
     assert not patch(types.SimpleNamespace(Cache=Cache))
     assert Cache.load_overload is own
+
+
+def test_the_names_read_from_the_machine_code_are_those_numba_reads_from_the_bitcode() -> None:
+    # fluidnav._quickload.patch_reader: a cached library's defined names come from its ELF
+    # symbol table instead of its parsed bitcode; for every kernel fluidnav compiles, the same set
+    code = (
+        "import numba.core.caching\n"  # fluidnav's reader is in place once this is imported
+        "import llvmlite.binding as ll, numba.core.codegen as cg\n"
+        "from fluidnav._quickload import elf_defined_symbols\n"
+        "from fluidnav.warmup import compile_kernels\n"
+        "lazy = cg.CPUCodeLibrary._unserialize.__func__\n"
+        "seen = []\n"
+        "def check(cls, codegen, state):\n"
+        "    name, kind, data = state\n"
+        "    mod = ll.parse_bitcode(data[1])\n"
+        "    want = {g.name for gs in (mod.functions, mod.global_variables) for g in gs\n"
+        "            if not g.is_declaration}\n"
+        "    seen.append(kind == 'object' and elf_defined_symbols(data[0]) == want)\n"
+        "    return lazy(cls, codegen, state)\n"
+        "cg.CPUCodeLibrary._unserialize = classmethod(check)\n"
+        "compile_kernels()\n"
+        "print(len(seen), all(seen), lazy.__module__)\n"
+    )
+    run = [sys.executable, "-c", code]
+    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
+    count, same, reader = subprocess.run(run, capture_output=True, text=True,
+                                         check=True).stdout.split()
+    assert reader == "fluidnav._quickload"  # the patched reader is the one that ran
+    assert int(count) >= 20 and same == "True"  # 24 libraries on numba 0.68
+
+
+def test_a_kernel_read_without_its_bitcode_still_links_into_a_new_one() -> None:
+    # the bitcode of a cached kernel is parsed when a kernel compiled later calls it
+    code = (
+        "import numpy as np\n"
+        "from numba import njit\n"
+        "from fluidnav.guidance import commit_heading\n"
+        "a = commit_heading(np.zeros(1), 0.5, 0.0, 1.0)\n"
+        "lib = commit_heading.overloads[commit_heading.signatures[0]].library\n"
+        "print('_linking_bitcode' in lib.__dict__)\n"
+        "@njit\n"
+        "def plus_one(side, psi_d):\n"
+        "    return commit_heading(side, 0.5, 0.0, psi_d) + 1.0\n"
+        "print(plus_one(np.zeros(1), 1.0) == a + 1.0, '_linking_bitcode' in lib.__dict__)\n"
+    )
+    run = [sys.executable, "-c", code]
+    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
+    out = subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["True", "True", "False"]  # unparsed when read; parsed, and right, when linked
+
+
+def test_the_reader_is_left_alone_where_numba_differs() -> None:
+    import types
+
+    from fluidnav._quickload import elf_defined_symbols, patch_reader
+
+    class CPUCodeLibrary:
+        @classmethod
+        def _unserialize(cls, codegen: object, state: object) -> object:
+            return state  # not the reader this was written against
+
+    own = CPUCodeLibrary.__dict__["_unserialize"]
+    assert not patch_reader(types.SimpleNamespace(CPUCodeLibrary=CPUCodeLibrary))
+    assert not patch_reader(None)
+    assert CPUCodeLibrary.__dict__["_unserialize"] is own
+    assert elf_defined_symbols(b"\x7fELF\x01\x01 an ELF32 file") is None  # numba's reader then

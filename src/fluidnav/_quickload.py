@@ -10,9 +10,18 @@ runtime and load, and leaves the refresh to the compiler: numba's compiler refre
 itself before it compiles anything (``CompilerBase.__init__``), so a kernel missing from the
 cache, or a new signature, compiles as before. The finder is :mod:`fluidnav._importhook`'s.
 
-The change applies only where numba's loader is the one this was written against (it refreshes
-the target, then loads under its I/O guard); any other numba is left as it is. Like
-:mod:`fluidnav._importhook`, this module imports nothing but :mod:`sys` and :mod:`importlib`.
+Numba's reader of a cached library (``CPUCodeLibrary._unserialize``) also parses the LLVM
+bitcode kept beside the machine code, for linking the kernel into one compiled later, and walks
+it for the names the library defines, which tell its execution engine what it can look up:
+about 10 ms a kernel, most of the loading. The machine code names them too, in its symbol
+table. Where the machine code is ELF (Linux), :func:`patch` makes the reader take the names
+from there (:func:`elf_defined_symbols`, the same set: ``tests/test_cache.py`` compares them for
+every kernel) and parse the bitcode only when something links the kernel into a new one.
+
+The changes apply only where numba's code is the one this was written against (the loader
+refreshes the target, then loads under its I/O guard; the reader is the one above); any other
+numba is left as it is. Like :mod:`fluidnav._importhook`, this module imports nothing but
+:mod:`sys` and :mod:`importlib` (and :mod:`struct` when it reads a symbol table).
 """
 
 from __future__ import annotations
@@ -24,11 +33,18 @@ from typing import Any
 
 from . import _importhook
 
-__all__ = ["install", "patch"]
+__all__ = ["elf_defined_symbols", "install", "patch", "patch_reader"]
 
 TARGET = "numba.core.caching"
 EXPECTED_NAMES = {"refresh", "_guard_against_spurious_io_errors", "_load_overload"}
 """What numba's ``Cache.load_overload`` calls, and all it calls, where this applies."""
+EXPECTED_READER_NAMES = {
+    "ValueError", "_codegen", "_engine", "_final_module", "_finalize_final_module",
+    "_load_defined_symbols", "_set_compiled_object", "_shared_module", "create_library",
+    "enable_object_caching", "isinstance", "ll", "parse_bitcode"}
+"""What numba's ``CPUCodeLibrary._unserialize`` names, where :func:`patch_reader` applies."""
+_ELF64_LE = b"\x7fELF\x02\x01"
+_LAZY_CLASSES: dict[type, type] = {}
 
 
 def _load_overload(self: Any, sig: Any, target_context: Any) -> Any:
@@ -48,6 +64,89 @@ def patch(caching: ModuleType) -> bool:
     if code is None or set(code.co_names) != EXPECTED_NAMES:
         return False
     cache.load_overload = _load_overload  # type: ignore[union-attr]
+    patch_reader(sys.modules.get("numba.core.codegen"))
+    return True
+
+
+def elf_defined_symbols(obj: bytes) -> set[str] | None:
+    """The names an ELF64 little-endian object file defines (its symbols that are neither
+    undefined, nor a section's or the source file's), or None for any other format.
+
+    Examples
+    --------
+    >>> elf_defined_symbols(b"MZ not an ELF file") is None
+    True
+    """
+    if obj[:6] != _ELF64_LE:
+        return None
+    import struct
+
+    (shoff,) = struct.unpack_from("<Q", obj, 0x28)
+    shentsize, shnum = struct.unpack_from("<HH", obj, 0x3A)
+    names: set[str] = set()
+    for i in range(shnum):
+        head = struct.unpack_from("<IIQQQQIIQQ", obj, shoff + i * shentsize)
+        if head[1] != 2:  # SHT_SYMTAB
+            continue
+        offset, size, link, entsize = head[4], head[5], head[6], head[9]
+        (strings,) = struct.unpack_from("<Q", obj, shoff + link * shentsize + 0x18)
+        for k in range(offset + entsize, offset + size, entsize):  # entry 0: the null symbol
+            name, info, _, section = struct.unpack_from("<IBBH", obj, k)
+            if name and section != 0 and info & 0xF not in (3, 4):  # STT_SECTION, STT_FILE
+                start = strings + name
+                names.add(obj[start:obj.index(b"\0", start)].decode())
+    return names
+
+
+def _lazy_class(base: type) -> type:
+    """``base`` whose ``_shared_module`` (the module for linking) is parsed on first use."""
+    if base not in _LAZY_CLASSES:
+        def shared(self: Any) -> Any:
+            own = self.__dict__
+            bitcode = own.pop("_linking_bitcode", None)
+            if bitcode is not None:  # numba links under its compiler lock: once, in one thread
+                import llvmlite.binding as ll
+
+                own["_shared_module"] = ll.parse_bitcode(bitcode)
+            return own.get("_shared_module")
+
+        def set_shared(self: Any, module: Any) -> None:
+            self.__dict__["_shared_module"] = module
+
+        _LAZY_CLASSES[base] = type(base.__name__, (base,), {
+            "__module__": base.__module__, "__doc__": base.__doc__,
+            "_shared_module": property(shared, set_shared)})
+    return _LAZY_CLASSES[base]
+
+
+def patch_reader(codegen: ModuleType | None) -> bool:
+    """Make ``codegen.CPUCodeLibrary`` read a cached library without parsing its bitcode,
+    if its reader is the expected one; returns whether it did."""
+    library = getattr(codegen, "CPUCodeLibrary", None)
+    reader: Any = getattr(getattr(library, "_unserialize", None), "__func__", None)
+    code = getattr(reader, "__code__", None)
+    symbols = getattr(getattr(getattr(codegen, "JitEngine", None), "_load_defined_symbols",
+                              None), "__code__", None)
+    if (library is None or code is None or set(code.co_names) != EXPECTED_READER_NAMES
+            or symbols is None or "_defined_symbols" not in symbols.co_names):
+        return False
+
+    def _unserialize(cls: Any, codegen: Any, state: Any) -> Any:
+        name, kind, data = state
+        names = elf_defined_symbols(data[0]) if kind == "object" else None
+        if names is None:
+            return reader(cls, codegen, state)
+        self = codegen.create_library(name)
+        assert isinstance(self, cls)
+        self.__class__ = _lazy_class(type(self))
+        self._linking_bitcode = data[1]
+        self.enable_object_caching()
+        self._set_compiled_object(data[0])
+        self._finalize_final_module()
+        self._codegen._engine._defined_symbols |= names
+        return self
+
+    library._unserialize = classmethod(_unserialize)
     return True
 
 
