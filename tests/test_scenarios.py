@@ -329,6 +329,63 @@ def test_yaml_duplicate_keys_are_errors() -> None:
         parse_text("a: 1\na: 2\n")
 
 
+def test_yaml_read_by_libyaml_gives_the_data_pure_python_yaml_gives() -> None:
+    # scenarios.load._Loader parses with libyaml where PyYAML has it (the wheels do); its
+    # resolvers and constructors are the pure-Python loader's, so every file reads the same
+    import fluidnav.scenarios.load as load
+
+    class PurePython(yaml.SafeLoader):
+        yaml_implicit_resolvers = load._Loader.yaml_implicit_resolvers
+        yaml_constructors = load._Loader.yaml_constructors
+
+    assert issubclass(load._Loader, yaml.CSafeLoader) == yaml.__with_libyaml__
+    root = Path(__file__).resolve().parents[1]
+    files = sorted((root / "src/fluidnav/scenarios/library").glob("*.yaml"))
+    files += sorted((root / "benchmarks/scenarios").glob("*.yaml"))
+    assert len(files) >= 18
+    texts = [f.read_text() for f in files] + [
+        "a: [1e-3, .5, -2E+3, 1_000, 0x10, .inf, -.Inf, yes, ~, 2020-01-01, '1e3', 1.0]\n"
+        "b: {c: &x [1, 2], d: *x}\n<<: {f: 1}\n"]
+    for text in texts:
+        fast = parse_text(text)
+        assert fast == yaml.load(text, Loader=PurePython)  # noqa: S506 - a SafeLoader subclass
+    assert math.isinf(fast["a"][5]) and fast["b"]["d"] == [1, 2] and fast["f"] == 1
+
+
+def test_the_scenario_as_run_reads_back_with_names_that_look_like_numbers() -> None:
+    # a string that reads as a YAML 1.2 float (1e3, .5) is quoted in scenario.yaml; it was
+    # written bare, and the run's own scenario.yaml then failed: "name: must be a string"
+    from fluidnav.scenarios import as_run_dict, dump_yaml
+
+    data = copy.deepcopy(BASE)
+    data["name"] = "1e3"
+    data["obstacles"][0]["id"] = "2E5"
+    loaded = scenario_from_data(copy.deepcopy(data))
+    text = dump_yaml(as_run_dict(loaded.model))
+    assert "name: '1e3'" in text and "id: '2E5'" in text
+    again = scenario_from_data(parse_text(text))
+    assert again.scenario == loaded.scenario and again.scenario.name == "1e3"
+
+
+def test_yaml_written_by_libyaml_is_the_text_pure_python_yaml_writes() -> None:
+    import fluidnav.scenarios.dump as dump
+    from fluidnav.scenarios import as_run_dict, builtin_names, load_builtin
+
+    class PurePython(yaml.SafeDumper):
+        yaml_implicit_resolvers = dump._Dumper.yaml_implicit_resolvers
+        yaml_representers = dump._Dumper.yaml_representers
+
+    assert issubclass(dump._Dumper, yaml.CSafeDumper) == yaml.__with_libyaml__
+    runs = [as_run_dict(load_builtin(name).model, seed=7) for name in builtin_names()]
+    runs.append({"name": "x" * 150, "description": "a long sentence " * 20, "s": "1e3",
+                 "u": "Ærø — ü", "t": "tab\there", "q": "'q\"", "m": "a: b\nc",
+                 "f": [1.5, 1e-20, float("inf"), -0.0], "n": None, "nested": [[1, 2], [3]]})
+    for run in runs:
+        text = dump.dump_yaml(run)
+        assert text == yaml.dump(run, Dumper=PurePython, sort_keys=False,
+                                 default_flow_style=False, width=100, allow_unicode=True)
+
+
 def test_source_resolution(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     assert load_scenario("sphere").source == "builtin:sphere"

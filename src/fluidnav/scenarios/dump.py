@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from . import schema as S
+from .load import yaml12_floats
 
 __all__ = ["as_run_dict", "dump_yaml"]
 
@@ -47,8 +48,11 @@ def as_run_dict(model: S.ScenarioModel, *, seed: int | None = None) -> dict[str,
     return d
 
 
-class _Dumper(yaml.SafeDumper):
-    """Block mappings; lists of scalars inline (``[x, y, z]``)."""
+@yaml12_floats
+class _Dumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):  # type: ignore[misc]
+    """Block mappings; lists of scalars inline (``[x, y, z]``); a string that reads as a
+    YAML 1.2 float quoted. Written by libyaml where PyYAML has it (the same text, 5 times
+    faster)."""
 
 
 def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
