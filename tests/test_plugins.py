@@ -111,3 +111,30 @@ def test_the_cli_lists_and_runs_the_plugin(tmp_path: Path) -> None:
     assert bad.stderr.strip().splitlines() == [
         f"error: {scene}: planner.options: unknown key 'lookahed_m' (did you mean "
         "'lookahead_m'?)"]
+
+
+def test_the_installed_entry_points_are_read_once_for_every_registry(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.metadata
+
+    from fluidnav.sensing import SENSORS
+    from fluidnav.vehicles import VEHICLES
+
+    calls: list[object] = []
+    own = importlib.metadata.entry_points
+
+    def counted(**params: object) -> object:
+        calls.append(params)
+        return own(**params)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", counted)
+    registries = (PLANNERS, VEHICLES, SENSORS)
+    try:
+        for reg in registries:
+            reg.refresh()
+        assert all(reg.names() for reg in registries) and "hybrid" in PLANNERS
+        assert calls == [{}]  # one scan, not one a registry
+    finally:
+        monkeypatch.undo()
+        for reg in registries:
+            reg.refresh()

@@ -33,6 +33,19 @@ __all__ = ["Registry"]
 
 T = TypeVar("T")
 
+_INSTALLED: list[Any] = []
+"""Every entry point installed, read once a process for all the registries (a scan reads every
+installed package's metadata: 6 to 9 ms each, in a virtual environment of 90 packages)."""
+
+
+def _entry_points(group: str) -> Any:
+    """The installed entry points of ``group`` (see :data:`_INSTALLED`)."""
+    if not _INSTALLED:
+        from importlib.metadata import entry_points
+
+        _INSTALLED.append(entry_points())
+    return _INSTALLED[0].select(group=group)
+
 
 class Registry:
     """Names to classes, filled by decorators, package modules and entry points.
@@ -83,9 +96,7 @@ class Registry:
                 if not info.name.startswith("_") and info.name not in self.skip:
                     importlib.import_module(f"{self.package}.{info.name}")
         if self.group is not None:
-            from importlib.metadata import entry_points
-
-            for ep in entry_points(group=self.group):
+            for ep in _entry_points(self.group):
                 if ep.name in self._items:
                     continue  # a built-in keeps its name
                 try:
@@ -97,6 +108,7 @@ class Registry:
     def refresh(self) -> None:
         """Forget the entry points found so far and look again on the next lookup (after a
         package was installed in this process)."""
+        _INSTALLED.clear()
         for name in [n for n, o in self._origin.items() if o != "built-in"]:
             self._items.pop(name, None)
             self._origin.pop(name, None)
