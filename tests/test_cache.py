@@ -213,3 +213,44 @@ def test_the_reader_is_left_alone_where_numba_differs() -> None:
     assert not patch_reader(None)
     assert CPUCodeLibrary.__dict__["_unserialize"] is own
     assert elf_defined_symbols(b"\x7fELF\x01\x01 an ELF32 file") is None  # numba's reader then
+
+
+def test_a_cached_kernel_loads_without_numbas_own_implementation_modules() -> None:
+    # fluidnav._quickload.patch_environments: the environments of numba's implementations
+    # compiled into a kernel (np.empty, np.interp ...) are rebuilt without importing
+    # numba.np.arrayobj and the like (60 ms); they keep their module's name, so a kernel that
+    # links them still caches, and a new kernel compiles and runs as before
+    code = (
+        "import sys, numpy as np, fluidnav as fn\n"
+        "from numba.core.environment import Environment\n"
+        "res = fn.run_episode(fn.load_scenario('harbour').scenario)\n"
+        "names = ('numba.np.arrayobj', 'numba.np.npyimpl', 'numba.cpython.charseq')\n"
+        "print(res.status, [n for n in names if n in sys.modules])\n"
+        "stubs = [e for e in list(Environment._memo.values())\n"
+        "         if e.globals.get('__name__') == 'numba.np.arrayobj']\n"
+        "print(len(stubs) > 0, all(e.__reduce__()[1][0] == 'numba.np.arrayobj' for e in stubs))\n"
+        "from numba import njit\n"
+        "f = njit(lambda n: np.interp(np.arange(float(n)), np.array([0.0, 9.0]),\n"
+        "                             np.array([1.0, 10.0])).sum())\n"
+        "again = fn.run_episode(fn.load_scenario('harbour').scenario)\n"
+        "print(f(4), 'numba.np.arrayobj' in sys.modules,\n"
+        "      bool(np.array_equal(again.position, res.position)))\n"
+    )
+    run = [sys.executable, "-c", code]
+    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
+    out = subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["reached", "[]", "True", "True", "10.0", "True", "True"]
+
+
+def test_the_environments_are_left_alone_where_numba_differs() -> None:
+    import types
+
+    from fluidnav._quickload import patch_environments
+
+    def _rebuild_env(modname: str, consts: list[object], env_name: str) -> object:
+        return modname  # not the rebuilder this was written against
+
+    module = types.SimpleNamespace(_rebuild_env=_rebuild_env)
+    assert not patch_environments(module)  # type: ignore[arg-type]
+    assert not patch_environments(None)
+    assert module._rebuild_env is _rebuild_env

@@ -17,11 +17,14 @@ about 10 ms a kernel, most of the loading. The machine code names them too, in i
 table. Where the machine code is ELF (Linux), :func:`patch` makes the reader take the names
 from there (:func:`elf_defined_symbols`, the same set: ``tests/test_cache.py`` compares them for
 every kernel) and parse the bitcode only when something links the kernel into a new one.
+And numba imports the modules of its own implementations a kernel has inlined
+(``numba.np.arrayobj`` ...) to rebuild their environments, which nopython code never reads:
+:func:`patch_environments` rebuilds them without (60 ms at the first kernel).
 
 The changes apply only where numba's code is the one this was written against (the loader
-refreshes the target, then loads under its I/O guard; the reader is the one above); any other
-numba is left as it is. Like :mod:`fluidnav._importhook`, this module imports nothing but
-:mod:`sys` and :mod:`importlib` (and :mod:`struct` when it reads a symbol table).
+refreshes the target, then loads under its I/O guard; the reader and the rebuilder are the ones
+above); any other numba is left as it is. Like :mod:`fluidnav._importhook`, this module imports
+nothing but :mod:`sys` and :mod:`importlib` (and :mod:`struct` when it reads a symbol table).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from typing import Any
 
 from . import _importhook
 
-__all__ = ["elf_defined_symbols", "install", "patch", "patch_reader"]
+__all__ = ["elf_defined_symbols", "install", "patch", "patch_environments", "patch_reader"]
 
 TARGET = "numba.core.caching"
 EXPECTED_NAMES = {"refresh", "_guard_against_spurious_io_errors", "_load_overload"}
@@ -43,6 +46,9 @@ EXPECTED_READER_NAMES = {
     "_load_defined_symbols", "_set_compiled_object", "_shared_module", "create_library",
     "enable_object_caching", "isinstance", "ll", "parse_bitcode"}
 """What numba's ``CPUCodeLibrary._unserialize`` names, where :func:`patch_reader` applies."""
+EXPECTED_ENV_NAMES = {"Environment", "__dict__", "_memo", "consts", "env_name", "import_module",
+                      "importlib", "lookup_environment"}
+"""What numba's ``environment._rebuild_env`` names, where :func:`patch_environments` applies."""
 _ELF64_LE = b"\x7fELF\x02\x01"
 _LAZY_CLASSES: dict[type, type] = {}
 
@@ -65,6 +71,40 @@ def patch(caching: ModuleType) -> bool:
         return False
     cache.load_overload = _load_overload  # type: ignore[union-attr]
     patch_reader(sys.modules.get("numba.core.codegen"))
+    patch_environments(sys.modules.get("numba.core.environment"))
+    return True
+
+
+def patch_environments(environment: ModuleType | None) -> bool:
+    """Make numba rebuild a cached kernel's environments without importing numba's own
+    modules of lowering rules they name, if its rebuilder is the expected one; returns whether
+    it did.
+
+    Each function compiled into a kernel keeps an environment: its module's globals, which
+    only object-mode code reads, and its constant objects. The ones of numba's own
+    implementations (``np.empty``, ``np.interp`` ...) name ``numba.np.arrayobj`` and the
+    like, which numba imports to rebuild them: 60 ms at the first kernel loaded. Such an
+    environment with no constants is rebuilt with its module's name alone while that module is
+    not imported; numba's implementations compile in nopython mode, which never reads it.
+    """
+    rebuild: Any = getattr(environment, "_rebuild_env", None)
+    code = getattr(rebuild, "__code__", None)
+    if code is None or set(code.co_names) != EXPECTED_ENV_NAMES:
+        return False
+    env_class, lookup = environment.Environment, environment.lookup_environment  # type: ignore[union-attr]
+
+    def _rebuild_env(modname: Any, consts: Any, env_name: Any) -> Any:
+        if (consts or not isinstance(modname, str) or not modname.startswith("numba.")
+                or modname in sys.modules):
+            return rebuild(modname, consts, env_name)
+        env = lookup(env_name)
+        if env is None:
+            env = env_class({"__name__": modname})
+            env.env_name = env_name
+            env_class._memo[env_name] = env
+        return env
+
+    environment._rebuild_env = _rebuild_env  # type: ignore[union-attr]
     return True
 
 
