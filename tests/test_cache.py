@@ -13,6 +13,14 @@ import pytest
 from fluidnav._cache import ensure_cache_dir, fallback_dir
 
 
+def _second_run(code: str) -> list[str]:
+    """What ``code`` prints in a new process, split into words, on its second run: the first
+    fills the kernel cache where it was cold."""
+    run = [sys.executable, "-c", code]
+    subprocess.run(run, capture_output=True, text=True, check=True)
+    return subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+
+
 def test_numba_own_folders_are_used_when_writable() -> None:
     env = {"HOME": "/home/x"}
     assert ensure_cache_dir(env, writable=lambda p: True) is None
@@ -129,9 +137,7 @@ def test_a_cached_kernel_loads_without_numbas_compiler_set_up() -> None:
         "f = njit(lambda a: np.sum(np.sort(a) * 2.0))\n"
         "print(f(np.array([3.0, 1.0, 2.0])), 'numba.np.arraymath' in sys.modules)\n"
     )
-    run = [sys.executable, "-c", code]
-    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
-    out = subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+    out = _second_run(code)
     assert out == ["False", "False", "True", "12.0", "True"]
 
 
@@ -170,10 +176,7 @@ def test_the_names_read_from_the_machine_code_are_those_numba_reads_from_the_bit
         "compile_kernels()\n"
         "print(len(seen), all(seen), lazy.__module__)\n"
     )
-    run = [sys.executable, "-c", code]
-    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
-    count, same, reader = subprocess.run(run, capture_output=True, text=True,
-                                         check=True).stdout.split()
+    count, same, reader = _second_run(code)
     assert reader == "fluidnav._quickload"  # the patched reader is the one that ran
     assert int(count) >= 20 and same == "True"  # 24 libraries on numba 0.68
 
@@ -192,9 +195,7 @@ def test_a_kernel_read_without_its_bitcode_still_links_into_a_new_one() -> None:
         "    return commit_heading(side, 0.5, 0.0, psi_d) + 1.0\n"
         "print(plus_one(np.zeros(1), 1.0) == a + 1.0, '_linking_bitcode' in lib.__dict__)\n"
     )
-    run = [sys.executable, "-c", code]
-    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
-    out = subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+    out = _second_run(code)
     assert out == ["True", "True", "False"]  # unparsed when read; parsed, and right, when linked
 
 
@@ -236,9 +237,7 @@ def test_a_cached_kernel_loads_without_numbas_own_implementation_modules() -> No
         "print(f(4), 'numba.np.arrayobj' in sys.modules,\n"
         "      bool(np.array_equal(again.position, res.position)))\n"
     )
-    run = [sys.executable, "-c", code]
-    subprocess.run(run, capture_output=True, text=True, check=True)  # the cache is warm now
-    out = subprocess.run(run, capture_output=True, text=True, check=True).stdout.split()
+    out = _second_run(code)
     assert out == ["reached", "[]", "True", "True", "10.0", "True", "True"]
 
 
