@@ -305,3 +305,37 @@ def test_rates_of_their_own() -> None:
     planned = np.flatnonzero(np.isfinite(res.planning_s))
     assert set(np.diff(planned)) == {5}
     assert res.t[1] == pytest.approx(0.02)
+
+
+def test_the_rudder_flips_beside_a_box_as_the_known_limits_say() -> None:
+    # README, Known limits: beside a rotated wreck in a cross-current the rolling optimiser's
+    # choice flips between cycles and the REMUS 100's rudder follows (examples/
+    # wreck-cross-current.yaml); these are the figures the README gives, 13 s alongside it
+    import copy
+
+    import yaml
+
+    from fluidnav.scenarios import scenario_from_data
+    from fluidnav.sim.episode import run_episode
+
+    root = Path(__file__).resolve().parents[1]
+    base = yaml.safe_load((root / "examples" / "wreck-cross-current.yaml").read_text())
+    figures = {}
+    for label, planner in (("default", None), ("rolling off", {"rolling": {"enabled": False}}),
+                           ("ifds fixed", {"name": "ifds", "rolling": {"enabled": False}})):
+        data = copy.deepcopy(base)
+        if planner is not None:
+            data["planner"] = planner
+        res = run_episode(scenario_from_data(data).scenario)
+        assert res.status == "reached" and float(np.nanmin(res.clearance)) > 1.8
+        window = (res.t >= 25.0) & (res.t <= 38.0)
+        rudder = np.asarray(res.extra["delta_r_deg"])[window]
+        fast = rudder - np.convolve(rudder, np.ones(21) / 21, mode="same")  # minus its 1-s mean
+        extrema = int(np.sum(np.diff(np.sign(np.diff(rudder))) != 0))
+        figures[label] = (extrema, float(fast[10:-10].std()))
+    assert figures["default"][0] == pytest.approx(36, abs=3)
+    assert figures["default"][1] == pytest.approx(1.97, abs=0.1)
+    assert figures["rolling off"][0] == pytest.approx(13, abs=3)
+    assert figures["rolling off"][1] == pytest.approx(0.69, abs=0.1)
+    assert figures["ifds fixed"][0] == pytest.approx(12, abs=3)
+    assert figures["ifds fixed"][1] == pytest.approx(0.23, abs=0.1)
