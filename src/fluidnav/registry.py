@@ -22,6 +22,7 @@ fluidnav.errors.ScenarioError: widget: unknown name 'fancy' (registered: plain)
 
 from __future__ import annotations
 
+import functools
 import importlib
 import pkgutil
 from collections.abc import Callable, Iterator
@@ -33,18 +34,14 @@ __all__ = ["Registry"]
 
 T = TypeVar("T")
 
-_INSTALLED: list[Any] = []
-"""Every entry point installed, read once a process for all the registries (a scan reads every
-installed package's metadata: 6 to 9 ms each, in a virtual environment of 90 packages)."""
+@functools.cache
+def _installed() -> Any:
+    """Every entry point installed, read once a process for all the registries (a scan reads
+    every installed package's metadata: 6 to 9 ms, in a virtual environment of 90 packages);
+    :meth:`Registry.refresh` reads them again."""
+    from importlib.metadata import entry_points
 
-
-def _entry_points(group: str) -> Any:
-    """The installed entry points of ``group`` (see :data:`_INSTALLED`)."""
-    if not _INSTALLED:
-        from importlib.metadata import entry_points
-
-        _INSTALLED.append(entry_points())
-    return _INSTALLED[0].select(group=group)
+    return entry_points()
 
 
 class Registry:
@@ -96,7 +93,7 @@ class Registry:
                 if not info.name.startswith("_") and info.name not in self.skip:
                     importlib.import_module(f"{self.package}.{info.name}")
         if self.group is not None:
-            for ep in _entry_points(self.group):
+            for ep in _installed().select(group=self.group):
                 if ep.name in self._items:
                     continue  # a built-in keeps its name
                 try:
@@ -108,7 +105,7 @@ class Registry:
     def refresh(self) -> None:
         """Forget the entry points found so far and look again on the next lookup (after a
         package was installed in this process)."""
-        _INSTALLED.clear()
+        _installed.cache_clear()
         for name in [n for n, o in self._origin.items() if o != "built-in"]:
             self._items.pop(name, None)
             self._origin.pop(name, None)
