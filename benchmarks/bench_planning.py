@@ -52,26 +52,31 @@ def cycles(sc: Scenario, clock: Callable[[], float]
     return r.planning_s[np.isfinite(r.planning_s)], r, cpu
 
 
-def main() -> None:
-    sc = load_file(HERE / "scenarios" / "planning-20.yaml").scenario
-    sc = replace(sc, sensor=SensorConfig(range_m=1000.0))  # all 20 known in every cycle
+def figures(sc: Scenario) -> tuple[dict[str, float], np.ndarray, EpisodeResult]:
+    """The least over ``REPEAT`` runs of ``sc`` (all its obstacles known in every cycle, the
+    caches warm) of each figure, s: the cycles' wall-clock median and p95 (``wmed``,
+    ``wp95``), thread CPU (``cmed``, ``cp95``) and compiled kernels alone (``kmed``,
+    ``kp95``: the floor of a cycle with no Python), and the episode's CPU (``cpu``); with the
+    last run's wall-clock cycles and result."""
+    sc = replace(sc, sensor=SensorConfig(range_m=1000.0))
     episode.run_episode(replace(sc, t_max_s=5.0))  # compile and warm the caches
     figs: dict[str, list[float]] = {
         k: [] for k in ("wmed", "wp95", "cmed", "cp95", "cpu", "kmed", "kp95")}
     for _ in range(REPEAT):
         wall, r, _ = cycles(sc, time.perf_counter)
         cpu, _, ep_cpu = cycles(sc, time.thread_time)
-        # the compiled kernels alone, cycle by cycle: the floor of a cycle with no Python
         with KernelClock() as kc:
             floor, _, _ = cycles(sc, kc.read)
-        figs["wmed"].append(float(np.median(wall)))
-        figs["wp95"].append(float(np.percentile(wall, 95)))
-        figs["cmed"].append(float(np.median(cpu)))
-        figs["cp95"].append(float(np.percentile(cpu, 95)))
+        for key, times in (("w", wall), ("c", cpu), ("k", floor)):
+            figs[key + "med"].append(float(np.median(times)))
+            figs[key + "p95"].append(float(np.percentile(times, 95)))
         figs["cpu"].append(ep_cpu)
-        figs["kmed"].append(float(np.median(floor)))
-        figs["kp95"].append(float(np.percentile(floor, 95)))
-    best = {k: min(v) for k, v in figs.items()}
+    return {k: min(v) for k, v in figs.items()}, wall, r
+
+
+def main() -> None:
+    sc = load_file(HERE / "scenarios" / "planning-20.yaml").scenario
+    best, wall, r = figures(sc)
     print(f"planning cycle, 20 known obstacles ({len(sc.obstacles)} in the scene, "
           f"{sum(o.is_moving for o in sc.obstacles)} moving), hybrid + rolling + MPC,"
           f" {len(wall)} cycles ({r.status}), least of {REPEAT} runs:")

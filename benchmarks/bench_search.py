@@ -25,7 +25,6 @@ import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -33,8 +32,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-from _timing import KernelClock  # noqa: E402
-from bench_planning import cycles  # noqa: E402
+from bench_planning import figures  # noqa: E402
 from bench_suite import ids  # noqa: E402
 from fluidnav.bench.runner import MARGIN  # noqa: E402
 from fluidnav.bench.standard import SuiteSpec, episode, parse_id  # noqa: E402
@@ -70,21 +68,11 @@ def one(job: tuple[str, dict[str, Any]]) -> tuple[str, str, float]:
 def cycle_figures(rolling: dict[str, Any]) -> dict[str, float]:
     """Median and p95 (ms) of planning-20's cycles and of their kernels alone."""
     from fluidnav.scenarios.load import parse_text
-    from fluidnav.sim.config import SensorConfig
-    from fluidnav.sim.episode import run_episode
 
     sc = _scenario(parse_text((HERE / "scenarios" / "planning-20.yaml").read_text()), rolling)
-    sc = replace(sc, sensor=SensorConfig(range_m=1000.0))
-    run_episode(replace(sc, t_max_s=5.0))
-    figs: dict[str, list[float]] = {"med": [], "p95": [], "kmed": [], "kp95": []}
-    for _ in range(3):
-        cpu, _, _ = cycles(sc, time.thread_time)
-        with KernelClock() as kc:
-            floor, _, _ = cycles(sc, kc.read)
-        for key, v in (("med", np.median(cpu)), ("p95", np.percentile(cpu, 95)),
-                       ("kmed", np.median(floor)), ("kp95", np.percentile(floor, 95))):
-            figs[key].append(float(v) * 1e3)
-    return {k: min(v) for k, v in figs.items()}
+    best, _, _ = figures(sc)
+    return {"med": best["cmed"] * 1e3, "p95": best["cp95"] * 1e3,
+            "kmed": best["kmed"] * 1e3, "kp95": best["kp95"] * 1e3}
 
 
 def main() -> None:
