@@ -329,7 +329,8 @@ def test_yaml_duplicate_keys_are_errors() -> None:
         parse_text("a: 1\na: 2\n")
 
 
-def test_yaml_read_by_libyaml_gives_the_data_pure_python_yaml_gives() -> None:
+def test_yaml_read_by_libyaml_gives_the_data_pure_python_yaml_gives(
+        monkeypatch: pytest.MonkeyPatch) -> None:
     # scenarios.load._Loader parses with libyaml where PyYAML has it (the wheels do); its
     # resolvers and constructors are the pure-Python loader's, so every file reads the same
     import fluidnav.scenarios.load as load
@@ -346,10 +347,11 @@ def test_yaml_read_by_libyaml_gives_the_data_pure_python_yaml_gives() -> None:
     texts = [f.read_text() for f in files] + [
         "a: [1e-3, .5, -2E+3, 1_000, 0x10, .inf, -.Inf, yes, ~, 2020-01-01, '1e3', 1.0]\n"
         "b: {c: &x [1, 2], d: *x}\n<<: {f: 1}\n"]
-    for text in texts:
-        fast = parse_text(text)
-        assert fast == yaml.load(text, Loader=PurePython)  # noqa: S506 - a SafeLoader subclass
-    assert math.isinf(fast["a"][5]) and fast["b"]["d"] == [1, 2] and fast["f"] == 1
+    fast = [parse_text(text) for text in texts]
+    monkeypatch.setattr(load, "_Loader", PurePython)  # parse_text itself, in pure Python
+    assert fast == [parse_text(text) for text in texts]
+    last = fast[-1]
+    assert math.isinf(last["a"][5]) and last["b"]["d"] == [1, 2] and last["f"] == 1
 
 
 def test_the_scenario_as_run_reads_back_with_names_that_look_like_numbers() -> None:
@@ -367,7 +369,8 @@ def test_the_scenario_as_run_reads_back_with_names_that_look_like_numbers() -> N
     assert again.scenario == loaded.scenario and again.scenario.name == "1e3"
 
 
-def test_yaml_written_by_libyaml_is_the_text_pure_python_yaml_writes() -> None:
+def test_yaml_written_by_libyaml_is_the_text_pure_python_yaml_writes(
+        monkeypatch: pytest.MonkeyPatch) -> None:
     import fluidnav.scenarios.dump as dump
     from fluidnav.scenarios import as_run_dict, builtin_names, load_builtin
 
@@ -380,10 +383,9 @@ def test_yaml_written_by_libyaml_is_the_text_pure_python_yaml_writes() -> None:
     runs.append({"name": "x" * 150, "description": "a long sentence " * 20, "s": "1e3",
                  "u": "Ærø — ü", "t": "tab\there", "q": "'q\"", "m": "a: b\nc",
                  "f": [1.5, 1e-20, float("inf"), -0.0], "n": None, "nested": [[1, 2], [3]]})
-    for run in runs:
-        text = dump.dump_yaml(run)
-        assert text == yaml.dump(run, Dumper=PurePython, sort_keys=False,
-                                 default_flow_style=False, width=100, allow_unicode=True)
+    fast = [dump.dump_yaml(run) for run in runs]
+    monkeypatch.setattr(dump, "_Dumper", PurePython)  # dump_yaml itself, in pure Python
+    assert fast == [dump.dump_yaml(run) for run in runs]
 
 
 def test_source_resolution(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
