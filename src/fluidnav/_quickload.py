@@ -63,8 +63,10 @@ def _load_overload(self: Any, sig: Any, target_context: Any) -> Any:
 
 
 def patch(caching: ModuleType) -> bool:
-    """Make ``caching.Cache`` load without the refresh, if its loader is the expected one;
-    returns whether it did."""
+    """Make ``caching.Cache`` load without the refresh, if its loader is the expected one,
+    and then the reader and the rebuilder as well (:func:`patch_reader`,
+    :func:`patch_environments`, each where it is the expected one); returns whether the
+    loader was patched."""
     cache = getattr(caching, "Cache", None)
     code = getattr(getattr(cache, "load_overload", None), "__code__", None)
     if code is None or set(code.co_names) != EXPECTED_NAMES:
