@@ -52,6 +52,29 @@ def test_time_marks_at_the_same_times_on_the_path_and_the_moving_tracks(
     assert marks.mark_interval(float(run3.t[-1])) in (10.0, 15.0, 20.0)
 
 
+def test_a_slow_tracks_time_labels_are_spaced_and_every_dot_is_kept(
+    run3: EpisodeResult,
+) -> None:
+    """Along one track a label nearer than ``label_min_m`` to the last labelled one is left
+    out (a slow obstacle's "15 s", "30 s" ... would print on top of one another); the dots
+    stay, one per time."""
+    sub = run3.scenario.obstacles[2]
+    times = np.arange(20.0, float(run3.t[-1]) - 5.0, 20.0)
+    centres = shapes.obstacle_centers(sub, times)[:, :2]
+    step = float(np.linalg.norm(centres[1] - centres[0]))  # the sub moves steadily
+    path = run3.position[np.searchsorted(run3.t, times), :2]
+    assert float(np.min(np.linalg.norm(np.diff(path, axis=0), axis=1))) > 2.2 * step
+    ax = Figure().add_subplot(1, 1, 1)
+    drawn = marks.draw_time_marks(ax, run3, every_s=20.0, label_min_m=1.5 * step)
+    on_track = [a.get_text() for a in drawn
+                if hasattr(a, "get_text") and a.get_color() == MOVING_COLOR]
+    assert on_track == [f"{t:g} s" for t in times[::2]]  # every other one: 2 steps >= 1.5
+    path_labels = [a.get_text() for a in drawn if hasattr(a, "get_text") and a.get_color() == "k"]
+    assert path_labels == [f"{t:g} s" for t in times]  # the faster path keeps them all
+    dots = [a for a in drawn if not hasattr(a, "get_text")]
+    assert [len(d.get_offsets()) for d in dots] == [len(times), len(times)]
+
+
 def test_the_plan_view_has_time_marks(run3: EpisodeResult) -> None:
     out = plots.plot_plan(Figure().add_subplot(1, 1, 1), run3)
     assert any(getattr(a, "get_text", lambda: "")().endswith(" s") for a in out["time_marks"])

@@ -45,9 +45,24 @@ def mark_interval(duration_s: float, marks: int = 6) -> float:
     return next((x for x in _NICE if x >= 0.8 * want), _NICE[-1])
 
 
-def draw_time_marks(ax: Any, result: EpisodeResult, every_s: float | None = None) -> list[Any]:
+def _spaced(points: FloatArray, min_m: float) -> list[int]:
+    """The indices of ``points`` (M, 2) to label: the first, then each one at least ``min_m``
+    from the last labelled (all of them for ``min_m`` <= 0)."""
+    keep: list[int] = []
+    for i, q in enumerate(points):
+        if not keep or min_m <= 0.0 or float(np.hypot(*(q - points[keep[-1]]))) >= min_m:
+            keep.append(i)
+    return keep
+
+
+def draw_time_marks(ax: Any, result: EpisodeResult, every_s: float | None = None, *,
+                    label_min_m: float = 0.0) -> list[Any]:
     """Time marks in the plan view (east right, north up) along the vehicle's path and every
-    moving obstacle's track; returns the artists (dots and labels)."""
+    moving obstacle's track; returns the artists (dots and labels).
+
+    Every mark has its dot; along one track, a mark nearer than ``label_min_m`` (m) to the
+    last labelled one has no label (a slow obstacle's labels would print on top of one
+    another)."""
     t = result.t
     if len(t) < 2:
         return []
@@ -58,9 +73,10 @@ def draw_time_marks(ax: Any, result: EpisodeResult, every_s: float | None = None
     idx = np.clip(np.searchsorted(t, times), 0, len(t) - 1)
     p = result.position[idx]
     out = [ax.scatter(p[:, 1], p[:, 0], s=12, color="k", zorder=7, linewidths=0)]
-    for (n, e), tk in zip(p[:, :2], times, strict=True):
-        out.append(ax.annotate(f"{tk:g} s", (e, n), xytext=(4, -3), textcoords="offset points",
-                               fontsize=6, color="k", zorder=7, clip_on=True))
+    for i in _spaced(p[:, :2], label_min_m):
+        out.append(ax.annotate(f"{times[i]:g} s", (p[i, 1], p[i, 0]), xytext=(4, -3),
+                               textcoords="offset points", fontsize=6, color="k", zorder=7,
+                               clip_on=True))
     for o in result.scenario.obstacles:
         if not o.is_moving:
             continue
@@ -70,8 +86,8 @@ def draw_time_marks(ax: Any, result: EpisodeResult, every_s: float | None = None
         c = obstacle_centers(o, times[ex])
         out.append(ax.scatter(c[:, 1], c[:, 0], s=10, color=MOVING_COLOR, zorder=6,
                               linewidths=0))
-        for (n, e), tk in zip(c[:, :2], times[ex], strict=True):
-            out.append(ax.annotate(f"{tk:g} s", (e, n), xytext=(3, 3),
+        for i in _spaced(c[:, :2], label_min_m):
+            out.append(ax.annotate(f"{times[ex][i]:g} s", (c[i, 1], c[i, 0]), xytext=(3, 3),
                                    textcoords="offset points", fontsize=6, color=MOVING_COLOR,
                                    zorder=6, clip_on=True))
     return out

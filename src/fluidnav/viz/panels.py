@@ -292,7 +292,8 @@ def plot_plan(ax: Any, result: EpisodeResult, *, times: FloatArray | None = None
     path = LineCollection(list(segs), colors=colors, linewidths=2.0, zorder=4,
                           capstyle="round", joinstyle="round")
     ax.add_collection(path)
-    time_marks = draw_time_marks(ax, result)
+    time_marks = draw_time_marks(ax, result,
+                                 label_min_m=0.045 * float(np.max(hi[:2] - lo[:2])))
     start, goal = np.asarray(sc.start), np.asarray(sc.goal)
     markers = [
         ax.plot(start[1], start[0], "o", color="k", ms=5, zorder=6)[0],
