@@ -12,8 +12,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fluidnav.cones.cone import _Cones, _cones, _maybe_on_course
-from fluidnav.cones.kernel import any_maybe_on_course
+from fluidnav.cones.cone import _Cones, _cones, _maybe_on_course, _threats
+from fluidnav.cones.kernel import any_maybe_on_course, any_threat
 from fluidnav.cones.reference import cones_numpy
 
 
@@ -98,4 +98,24 @@ def test_compiled_prefilter_equals_numpy(dim: int) -> None:
         for j in range(k):  # each obstacle alone, where rounding would show
             one = bool(_maybe_on_course(pa, va, pb[j:j + 1], vb[j:j + 1], rad[j:j + 1])[0])
             assert any_maybe_on_course(pa, va, pb[j:j + 1], vb[j:j + 1], rad[j:j + 1]) == one
+    assert seen == {True, False}
+
+
+@pytest.mark.parametrize("measure", ["edge", "relative"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_compiled_threat_test_equals_numpy(dim: int, measure: str) -> None:
+    """``any_threat`` (assess's early return) says what ``_threats(_cones(...)).any()`` says,
+    on scenes with every degenerate case, for slow and quick turners and timing factors."""
+    rng = np.random.default_rng(30 + dim)
+    seen = set()
+    for _ in range(400):
+        k = int(rng.integers(1, 10))
+        pa, va, pb, vb, rad = _scene(rng, dim, k)
+        vd = va + rng.normal(0.0, 0.5, dim) if rng.random() < 0.5 else va
+        omega = float(rng.choice([0.05, 0.2, 1.0]))
+        kappa = float(rng.choice([0.5, 1.0, 3.0]))
+        want = bool(_threats(_cones(pa, vd, pb, vb, rad, v_ref=va), omega, kappa,
+                             measure).any())  # type: ignore[arg-type]
+        assert any_threat(pa, vd, va, pb, vb, rad, omega, kappa, measure == "edge") == want
+        seen.add(want)
     assert seen == {True, False}

@@ -13,7 +13,7 @@ from ..geometry import FloatArray
 from ..obstacles import ObstacleSet
 from .cone import _Cones, _cones, _norm, _positive, _threats, _vector
 from .config import ConeConfig
-from .kernel import any_maybe_on_course
+from .kernel import any_maybe_on_course, any_threat
 
 __all__ = ["Evasion", "assess", "CROSSING"]
 
@@ -147,6 +147,9 @@ def assess(
     c_ = np.ascontiguousarray
     if not any_maybe_on_course(c_(pa), c_(vd), c_(pb), c_(vb), big_r):
         return None  # a threat is on a collision course first: skip the cones (exact)
+    if not any_threat(c_(pa), c_(vd), c_(va), c_(pb), c_(vb), big_r, omega, config.kappa,
+                      config.turn_measure == "edge"):
+        return None  # the same cones and test compiled, without their arrays (exact)
     c = _cones(pa, vd, pb, vb, big_r, v_ref=va)
     threat = _threats(c, omega, config.kappa, config.turn_measure)
     if not threat.any():

@@ -21,7 +21,7 @@ from numba import njit
 
 from ..geometry import FloatArray
 
-__all__ = ["cones_into", "D_EPS", "V_EPS", "PERP_EPS"]
+__all__ = ["cones_into", "any_threat", "D_EPS", "V_EPS", "PERP_EPS"]
 
 D_EPS = 1e-9  # centres closer than this (m) are coincident
 V_EPS = 1e-12  # relative speeds below this (x the speeds) are zero
@@ -212,5 +212,42 @@ def any_maybe_on_course(pa: FloatArray, va: FloatArray, pb: FloatArray, vb: Floa
         tiny = 1e-12 * (1.0 + d2 * s2)
         if d2 < 4.0 * D_EPS * D_EPS or (c > -tiny and (d2 <= rr or s2 * d2 - c * c
                                                         <= rr * s2 + tiny)):
+            return True
+    return False
+
+
+@njit(cache=True)
+def any_threat(pa: FloatArray, va: FloatArray, ref: FloatArray, pb: FloatArray, vb: FloatArray,
+               radius: FloatArray, omega_max: float, kappa: float,
+               edge_measure: bool) -> bool:  # pragma: no cover - compiled
+    """``_threats(_cones(pa, va, pb, vb, radius, v_ref=ref), omega_max, kappa, m).any()`` of
+    :mod:`fluidnav.cones.cone` (``m`` "edge" where ``edge_measure``, else "relative") for one
+    own velocity ``va`` (D,) against K obstacles ``pb``, ``vb`` (K, D), ``radius`` (K,): the
+    same cones (:func:`cones_into`) and the same test, stopping at the first threat."""
+    dim = pa.shape[0]
+    nk = pb.shape[0]
+    scal = np.empty((1, nk, 8))
+    flags = np.empty((1, nk, 2), dtype=np.bool_)
+    r_hat = np.empty((1, nk, dim))
+    edges = np.empty((1, nk, 2, dim))
+    edge_vel = np.empty((1, nk, 2, dim))
+    feasible = np.empty((1, nk, 2), dtype=np.bool_)
+    turn = np.empty((1, nk, 2))
+    cones_into(pa, va.reshape(1, dim), ref, pb, vb, radius, scal, flags, r_hat, edges,
+               edge_vel, feasible, turn)
+    urgent_s = 0.5 * math.pi / omega_max
+    for k in range(nk):
+        if not flags[0, k, 1]:  # on course
+            continue
+        s = scal[0, k]
+        if edge_measure:
+            t0 = turn[0, k, 0] if feasible[0, k, 0] else math.inf
+            t1 = turn[0, k, 1] if feasible[0, k, 1] else math.inf
+            need = t0 if t0 <= t1 else t1
+        else:
+            need = s[4] - s[3]  # beta - alpha
+        t_turn = need / omega_max
+        t_reach = _pos(s[0] - radius[k]) / (s[1] if s[1] > 0.0 else 1.0)
+        if t_turn >= kappa * t_reach or s[7] < urgent_s:
             return True
     return False
