@@ -9,10 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from fluidnav.cones.cone import _Cones, _cones, _maybe_on_course, _threats
+from fluidnav.cones.cone import (
+    _chosen,
+    _Cones,
+    _cones,
+    _maybe_on_course,
+    _norm,
+    _threats,
+    cone_geometry,
+)
 from fluidnav.cones.kernel import any_maybe_on_course, any_threat
 from fluidnav.cones.reference import cones_numpy
 
@@ -70,6 +78,10 @@ vec3 = st.lists(st.floats(-50.0, 50.0), min_size=3, max_size=3).map(np.array)
 
 @settings(max_examples=200, deadline=None)
 @given(pa=vec3, va=vec3, pb=vec3, vb=vec3, rad=st.floats(0.0, 30.0))
+@example(  # (d closing)**2 on a 0-d array is libm's pow, 1 ulp off the product here
+    pa=np.array([0.0, 0.0, -5.960464477539063e-08]), va=np.array([0.0, 28.68666331159602, 8.0]),
+    pb=np.array([0.0, 28.68666331159602, 8.0]), vb=np.array([0.0, 0.0, -6.3619833681250455]),
+    rad=6.0)
 def test_kernel_equals_numpy_for_any_pair(pa: np.ndarray, va: np.ndarray, pb: np.ndarray,
                                           vb: np.ndarray, rad: float) -> None:
     r = np.asarray(rad)
@@ -119,3 +131,30 @@ def test_compiled_threat_test_equals_numpy(dim: int, measure: str) -> None:
         assert any_threat(pa, vd, va, pb, vb, rad, omega, kappa, measure == "edge") == want
         seen.add(want)
     assert seen == {True, False}
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_two_velocities_in_one_call_equal_cone_geometry_of_each(dim: int) -> None:
+    """What the hybrid planner's hold reads of one ``_cones`` call with the proposal and the
+    velocity now against the obstacle it evades (turns measured from the velocity now) equals
+    ``cone_geometry`` of each, bit for bit, the chosen velocity included."""
+    rng = np.random.default_rng(40 + dim)
+    for _ in range(300):
+        pa, va, pb, vb, rad = _scene(rng, dim, 1)
+        prop = va + rng.normal(0.0, 0.7, dim)
+        both = _cones(pa, np.stack((prop, va))[:, None, :], pb, vb, rad, v_ref=va)
+        ahead = cone_geometry(pa, prop, pb[0], vb[0], float(rad[0]))
+        now = cone_geometry(pa, va, pb[0], vb[0], float(rad[0]))
+        assert both.t_cpa[0, 0] == ahead.t_cpa_s
+        assert both.alpha[0, 0] == ahead.alpha
+        assert both.beta[0] == ahead.beta == now.beta
+        for got, want in ((both.feasible[1, 0], now.edge_feasible),
+                          (both.edges[1, 0], now.edge_directions),
+                          (both.edge_vel[1, 0], now.edge_velocities),
+                          (both.turn[1, 0], now.edge_turn)):
+            assert np.array_equal(got, want, equal_nan=True)
+        chosen = _chosen(both.feasible[1, 0], both.turn[1, 0])
+        vel = (-_norm(va) * both.r_hat[1, 0] if chosen is None
+               else both.edge_vel[1, 0, chosen])
+        assert chosen == now.chosen_edge
+        assert np.array_equal(vel, now.chosen_velocity)

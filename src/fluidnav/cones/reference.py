@@ -96,9 +96,12 @@ def cones_numpy(
     d_cpa = _norm(r - vab * t_cpa[..., None])
     # first contact with the sphere: |r - V_AB t| = R, the smaller root, in a stable form
     c0 = d * d - radius * radius
-    disc = (d * closing) ** 2 - s * s * c0
+    # dc * dc, not dc ** 2: on a 0-d array ``**`` calls libm's pow, which can be 1 ulp off
+    # the product (arrays of one or more dimensions square), and disc cancels
+    dc = d * closing
+    disc = dc * dc - s * s * c0
     hits = rel & (closing > 0.0) & (disc >= 0.0)
-    den = d * closing + np.sqrt(np.maximum(disc, 0.0))
+    den = dc + np.sqrt(np.maximum(disc, 0.0))
     # (den is 0 only with d = 0 = R, when c0 is 0 too: contact now)
     t_hit = np.maximum(c0, 0.0) / np.where(hits & (den > 0.0), den, 1.0)
     t_contact = np.where(inside, 0.0, np.where(hits, t_hit, math.inf))
