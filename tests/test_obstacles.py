@@ -250,9 +250,13 @@ def test_a_tuple_of_obstacles_and_an_array_velocity_are_fine() -> None:
     assert len(ObstacleSet.from_obstacles((rock, rock.grown(1.0)))) == 2
 
 
-def test_mixed_dimensions_in_a_set_are_refused() -> None:
-    with pytest.raises(ObstacleError, match="obstacle 'flat': is 2-D in a 3-D set"):
+def test_mixed_dimensions_in_a_set_are_refused_naming_the_shape_to_use() -> None:
+    with pytest.raises(ObstacleError, match=r"obstacle 'flat': is a 2-D circle in a 3-D set "
+                       r"\(in 3-D use fn.sphere or fn.cylinder\)"):
         ObstacleSet.from_obstacles([sphere((0, 0, 0), 1.0), circle((0, 0), 1.0, id="flat")])
+    with pytest.raises(ObstacleError, match=r"obstacle 0: is a 3-D sphere in a 2-D set "
+                       r"\(in the plane use fn.circle\)"):
+        ObstacleSet.from_obstacles([sphere((5.0, 0.0, 0.0), 1.0)], dim=2)
 
 
 # -- motion ----------------------------------------------------------------------------------

@@ -249,6 +249,15 @@ class Obstacle:
 # -- named shapes ---------------------------------------------------------------------------
 
 
+# what a shape of the other dimension is written as, for the message of a mixed set
+_OTHER_DIM = {
+    "sphere": "fn.circle", "cylinder": "fn.circle", "cone": "fn.circle",
+    "ellipsoid": "fn.ellipse", "cuboid": "fn.rectangle", "superquadric": "fn.superellipse",
+    "circle": "fn.sphere or fn.cylinder", "ellipse": "fn.ellipsoid", "rectangle": "fn.cuboid",
+    "superellipse": "fn.superquadric",
+}
+
+
 def sphere(center: ArrayLike, radius: float, **kw: Any) -> Obstacle:
     """Sphere of ``radius`` (m): ``s = (R, R, R)``, ``e = (1, 1, 1)``.
 
@@ -491,7 +500,10 @@ class ObstacleSet:
         data = np.zeros((len(obs), NCOL))
         for k, o in enumerate(obs):
             if o.dim != dim:
-                raise ObstacleError(f"obstacle {o.id or k!r}: is {o.dim}-D in a {dim}-D set")
+                other = _OTHER_DIM.get(o.shape)
+                hint = f" (in {'the plane' if dim == 2 else '3-D'} use {other})" if other else ""
+                raise ObstacleError(f"obstacle {o.id or k!r}: is a {o.dim}-D {o.shape} in a "
+                                    f"{dim}-D set{hint}")
             data[k, C_CENTER : C_CENTER + dim] = o.position_at(t)
             data[k, C_AXES : C_AXES + dim] = o.semi_axes
             data[k, C_EXPS : C_EXPS + dim] = o.exponents
