@@ -13,12 +13,12 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from fluidnav.cones.cone import (
-    _chosen,
+    ConeGeometry,
     _Cones,
     _cones,
     _maybe_on_course,
-    _norm,
     _threats,
+    cone_geometries_prepared,
     cone_geometry,
 )
 from fluidnav.cones.kernel import any_maybe_on_course, any_threat
@@ -135,26 +135,24 @@ def test_compiled_threat_test_equals_numpy(dim: int, measure: str) -> None:
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_two_velocities_in_one_call_equal_cone_geometry_of_each(dim: int) -> None:
-    """What the hybrid planner's hold reads of one ``_cones`` call with the proposal and the
-    velocity now against the obstacle it evades (turns measured from the velocity now) equals
-    ``cone_geometry`` of each, bit for bit, the chosen velocity included."""
+    """``cone_geometries_prepared`` (the hybrid planner's hold: the proposal and the velocity
+    now against the obstacle it evades, the turns measured from the velocity now) equals
+    ``cone_geometry`` of each, bit for bit: every field for the velocity now, all but the
+    turns and the chosen edge for the proposal."""
     rng = np.random.default_rng(40 + dim)
+    turn_fields = {"edge_turn", "chosen_edge", "chosen_velocity"}
     for _ in range(300):
         pa, va, pb, vb, rad = _scene(rng, dim, 1)
         prop = va + rng.normal(0.0, 0.7, dim)
-        both = _cones(pa, np.stack((prop, va))[:, None, :], pb, vb, rad, v_ref=va)
-        ahead = cone_geometry(pa, prop, pb[0], vb[0], float(rad[0]))
-        now = cone_geometry(pa, va, pb[0], vb[0], float(rad[0]))
-        assert both.t_cpa[0, 0] == ahead.t_cpa_s
-        assert both.alpha[0, 0] == ahead.alpha
-        assert both.beta[0] == ahead.beta == now.beta
-        for got, want in ((both.feasible[1, 0], now.edge_feasible),
-                          (both.edges[1, 0], now.edge_directions),
-                          (both.edge_vel[1, 0], now.edge_velocities),
-                          (both.turn[1, 0], now.edge_turn)):
-            assert np.array_equal(got, want, equal_nan=True)
-        chosen = _chosen(both.feasible[1, 0], both.turn[1, 0])
-        vel = (-_norm(va) * both.r_hat[1, 0] if chosen is None
-               else both.edge_vel[1, 0, chosen])
-        assert chosen == now.chosen_edge
-        assert np.array_equal(vel, now.chosen_velocity)
+        ahead, now = cone_geometries_prepared(pa, np.stack((prop, va)), pb[0], vb[0],
+                                              float(rad[0]), va)
+        for got, want, skip in ((ahead, cone_geometry(pa, prop, pb[0], vb[0], float(rad[0])),
+                                 turn_fields),
+                                (now, cone_geometry(pa, va, pb[0], vb[0], float(rad[0])),
+                                 set())):
+            for name in ConeGeometry.__slots__:
+                if name in skip:
+                    continue
+                a, b = np.asarray(getattr(got, name)), np.asarray(getattr(want, name))
+                assert a.dtype == b.dtype, name
+                assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name

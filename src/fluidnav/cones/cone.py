@@ -57,7 +57,7 @@ from .config import TurnMeasure
 from .kernel import D_EPS as _D_EPS
 from .kernel import cones_into
 
-__all__ = ["ConeGeometry", "cone_geometry", "is_threat"]
+__all__ = ["ConeGeometry", "cone_geometry", "cone_geometries_prepared", "is_threat"]
 
 BoolArray = NDArray[np.bool_]
 
@@ -312,28 +312,57 @@ def cone_geometry(
     if not (math.isfinite(rad) and rad >= 0.0):
         raise PlannerError(f"radius: must be finite and >= 0, got {radius}")
     c = _cones(a, v_a, b, v_b, np.asarray(rad))
-    chosen = _chosen(c.feasible, c.turn)
-    if chosen is None:
-        chosen_vel = -_norm(v_a) * c.r_hat
-    else:
-        chosen_vel = c.edge_vel[chosen].copy()
+    return _geometry(v_a, c.r_hat, c.d, rad, c.rel_speed, c.alpha, c.beta, c.inside,
+                     c.on_course, c.t_cpa, c.d_cpa, c.t_contact, c.edges, c.edge_vel,
+                     c.feasible, c.turn)
+
+
+def cone_geometries_prepared(
+    pa: FloatArray, velocities: FloatArray, pb: FloatArray, vb: FloatArray, radius: float,
+    v_ref: FloatArray,
+) -> list[ConeGeometry]:
+    """:func:`cone_geometry` of each own velocity ``velocities[i]`` (C, D) against one
+    obstacle, in one compiled call, for a caller that has checked and laid out its inputs
+    (contiguous float arrays; no checks). The edge turns, and so the chosen edge, are measured
+    from ``v_ref``: for the row equal to ``v_ref`` every field is what ``cone_geometry`` gives,
+    bit for bit; for the others all but ``edge_turn``, ``chosen_edge`` and ``chosen_velocity``.
+    """
+    c = _cones(pa, velocities[:, None, :], pb[None, :], vb[None, :], np.array([radius]),
+               v_ref=v_ref)
+    return [_geometry(velocities[i], c.r_hat[i, 0], c.d[0], radius, c.rel_speed[i, 0],
+                      c.alpha[i, 0], c.beta[0], c.inside[0], c.on_course[i, 0], c.t_cpa[i, 0],
+                      c.d_cpa[i, 0], c.t_contact[i, 0], c.edges[i, 0], c.edge_vel[i, 0],
+                      c.feasible[i, 0], c.turn[i, 0])
+            for i in range(velocities.shape[0])]
+
+
+def _geometry(
+    v_a: FloatArray, r_hat: FloatArray, d: FloatArray, rad: float, rel_speed: FloatArray,
+    alpha: FloatArray, beta: FloatArray, inside: BoolArray, on_course: BoolArray,
+    t_cpa: FloatArray, d_cpa: FloatArray, t_contact: FloatArray, edges: FloatArray,
+    edge_vel: FloatArray, feasible: BoolArray, turn: FloatArray,
+) -> ConeGeometry:
+    """One pair's :class:`ConeGeometry` from its values in :func:`_cones`'s arrays (own
+    velocity ``v_a``: the flee fallback's speed)."""
+    chosen = _chosen(feasible, turn)
+    chosen_vel = -_norm(v_a) * r_hat if chosen is None else edge_vel[chosen].copy()
     return ConeGeometry(
-        alpha=float(c.alpha),
-        beta=float(c.beta),
-        on_collision_course=bool(c.on_course),
-        t_cpa_s=float(c.t_cpa),
-        d_cpa_m=float(c.d_cpa),
-        t_first_contact_s=float(c.t_contact),
-        edge_directions=c.edges,
-        edge_velocities=c.edge_vel,
-        edge_feasible=c.feasible,
-        edge_turn=c.turn,
+        alpha=float(alpha),
+        beta=float(beta),
+        on_collision_course=bool(on_course),
+        t_cpa_s=float(t_cpa),
+        d_cpa_m=float(d_cpa),
+        t_first_contact_s=float(t_contact),
+        edge_directions=edges,
+        edge_velocities=edge_vel,
+        edge_feasible=feasible,
+        edge_turn=turn,
         chosen_edge=chosen,
         chosen_velocity=chosen_vel,
-        distance_m=float(c.d),
+        distance_m=float(d),
         radius_m=rad,
-        relative_speed_mps=float(c.rel_speed),
-        inside=bool(c.inside),
+        relative_speed_mps=float(rel_speed),
+        inside=bool(inside),
     )
 
 

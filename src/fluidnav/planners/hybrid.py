@@ -41,7 +41,7 @@ import numpy as np
 from numba import njit
 
 from ..cones import ConeConfig, assess
-from ..cones.cone import _chosen, _cones, _norm
+from ..cones.cone import cone_geometries_prepared
 from ..cones.turncheck import predict_gaps_prepared
 from ..flow import FlowParams
 from ..geometry.radius import bounding_radius
@@ -258,31 +258,29 @@ class HybridPlanner:
             return None  # a more urgent threat takes over
         pb, vb = ob.obstacles.centers[k], ob.obstacles.velocities[k]
         big_r = radii[k] + self.cone.margin_m
-        # the cones of the proposal (ahead) and of the velocity now, in one call: the values
-        # cone_geometry gives each, the turns measured from the velocity now
-        p = np.asarray(ob.position, dtype=np.float64)
+        # the cones of the proposal and of the velocity now, in one call (the turns, which only
+        # the second's edges need, measured from the velocity now)
         ground = np.asarray(_ground(ob), dtype=np.float64)
-        both = _cones(p, np.stack((proposal.direction * ob.speed, ground))[:, None, :],
-                      pb[None, :], vb[None, :], np.array([big_r]), v_ref=ground)
-        closing = both.t_cpa[0, 0] > 0.0
-        if not (closing and both.alpha[0, 0] < both.beta[0] + self.hold_angle):
+        ahead, now = cone_geometries_prepared(
+            np.asarray(ob.position, dtype=np.float64),
+            np.stack((proposal.direction * ob.speed, ground)), pb, vb, float(big_r), ground)
+        closing = ahead.t_cpa_s > 0.0
+        if not (closing and ahead.alpha < ahead.beta + self.hold_angle):
             return None
-        feasible, edges = both.feasible[1, 0], both.edges[1, 0]
         r = pb - ob.position
         best = None
         for e in range(2):
-            if not feasible[e]:
+            if not now.edge_feasible[e]:
                 continue
-            if self._side is None or float(self._side_of(edges[e], r) @ self._side) > 0.0:
+            if self._side is None or float(self._side_of(now.edge_directions[e], r)
+                                           @ self._side) > 0.0:
                 best = e
                 break
-        if best is None:  # cone_geometry's chosen velocity: the edge of least turn, or flee
-            chosen = _chosen(feasible, both.turn[1, 0])
-            return k, (-_norm(ground) * both.r_hat[1, 0] if chosen is None
-                       else both.edge_vel[1, 0, chosen].copy())
+        if best is None:
+            return k, np.asarray(now.chosen_velocity, dtype=np.float64)
         # follow the side as the line of sight turns (a crossing vessel sweeps it round)
-        self._side = self._side_of(edges[best], r)
-        return k, np.asarray(both.edge_vel[1, 0, best], dtype=np.float64)
+        self._side = self._side_of(now.edge_directions[best], r)
+        return k, np.asarray(now.edge_velocities[best], dtype=np.float64)
 
     def _angles(self, u: np.ndarray) -> tuple[float, float]:
         psi = math.atan2(float(u[1]), float(u[0]))
