@@ -34,6 +34,7 @@ __all__ = ["Registry"]
 
 T = TypeVar("T")
 
+
 @functools.cache
 def _installed() -> Any:
     """Every entry point installed, read once a process for all the registries (a scan reads

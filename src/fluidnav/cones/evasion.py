@@ -144,17 +144,15 @@ def assess(
     pb = obstacles.centers[moving]
     vb = vel_all[moving]
     big_r = rad[moving] + config.margin_m
-    c_ = np.ascontiguousarray
-    if not any_maybe_on_course(c_(pa), c_(vd), c_(pb), c_(vb), big_r):
+    pa_c, vd_c, pb_c, vb_c = (np.ascontiguousarray(x) for x in (pa, vd, pb, vb))
+    if not any_maybe_on_course(pa_c, vd_c, pb_c, vb_c, big_r):
         return None  # a threat is on a collision course first: skip the cones (exact)
-    if not any_threat(c_(pa), c_(vd), c_(va), c_(pb), c_(vb), big_r, omega, config.kappa,
-                      config.turn_measure == "edge"):
+    if not any_threat(pa_c, vd_c, np.ascontiguousarray(va), pb_c, vb_c, big_r, omega,
+                      config.kappa, config.turn_measure == "edge"):
         return None  # the same cones and test compiled, without their arrays (exact)
+    # at least one threat from here (any_threat is _threats(...).any(), tested bit for bit)
     c = _cones(pa, vd, pb, vb, big_r, v_ref=va)
-    threat = _threats(c, omega, config.kappa, config.turn_measure)
-    if not threat.any():
-        return None
-    cand = np.flatnonzero(threat)
+    cand = np.flatnonzero(_threats(c, omega, config.kappa, config.turn_measure))
     order = cand[np.argsort(c.t_contact[cand], kind="stable")]
     i = int(order[0])
     v_new, edge, intrusion = _evasive_velocity(c, i, pa, va, vd, pb, vb, big_r, omega, config)
